@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.25)
+project(skin_sss LANGUAGES C CXX VERSION 0.1)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
+
+find_package(Vulkan REQUIRED)
+find_package(glm CONFIG REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(OpenImageIO CONFIG REQUIRED)
+find_package(TinyGLTF CONFIG REQUIRED)
+find_package(Eigen3 CONFIG REQUIRED)
+find_package(TBB CONFIG REQUIRED)
+find_package(GTest CONFIG REQUIRED)
+find_package(glfw3 CONFIG)
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+find_package(Threads REQUIRED)
+
+# Source and asset locations baked into tests and tools (never into library behaviour).
+set(SKIN_SOURCE_ASSETS ${CMAKE_SOURCE_DIR}/assets)
+set(SKIN_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared)
+
+add_subdirectory(src/sss)      # physics: no Vulkan
+add_subdirectory(shaders)      # GLSL -> SPIR-V headers at build time
+add_subdirectory(src/gpu)      # thin Vulkan layer
+add_subdirectory(src/render)   # scene, frame plan, passes
+add_subdirectory(src/apps)     # skin-capture (and later skin-view)
+add_subdirectory(tools)        # sss-fit, make-assets
+
+enable_testing()
+add_subdirectory(tests)

@@ -1,0 +1,17 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// One 1-D pass of the Gaussian chain: a weighted sum of taps whose offsets, given in mm on the
+// surface, become UV offsets through the stretch map (d'Eon et al. 2007, stretch correction).
+#include "post_common.glsl"
+
+layout(location = 0) out vec4 out_color;
+
+void main() {
+    vec2 uv = gl_FragCoord.xy / pc.target_size;
+    vec2 mm_per_uv = pc.use_stretch_map != 0 ? texture(stretch_tex, uv).xy : pc.constant_stretch;
+    vec2 step_uv = pc.direction / max(dot(mm_per_uv, pc.direction), 1e-6);
+    vec4 sum = vec4(0.0);
+    for (int i = 0; i < pc.tap_count; ++i)
+        sum += kernel.taps[i].y * textureLod(source_tex, uv + step_uv * kernel.taps[i].x, 0.0);
+    out_color = sum;
+}

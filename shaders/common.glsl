@@ -1,0 +1,166 @@
+// Shared declarations of the mesh passes (irradiance, stretch, final). The host fills these
+// blocks (src/render/gpu_types.h mirrors them); all physics constants arrive from the CPU.
+#ifndef COMMON_GLSL
+#define COMMON_GLSL
+
+#define MAX_LIGHTS 4
+#define MAX_LEVELS 8
+#define PI 3.14159265358979
+
+// Shader features a scene may not need: specialisation constants, so unused code is compiled out.
+layout(constant_id = 0) const int HAS_ALBEDO_TEX = 0;
+layout(constant_id = 1) const int HAS_NORMAL_TEX = 0;
+layout(constant_id = 2) const int HAS_SPECULAR_TEX = 0;
+layout(constant_id = 3) const int SHADOW_COUNT = 0;
+layout(constant_id = 4) const int DIFFUSE_TEXTURE_SPACE = 0;  // 1: levels from the blur chain
+layout(constant_id = 5) const int LEVEL_COUNT = 0;
+layout(constant_id = 6) const int SPECULAR = 1;
+
+struct LightData {
+    vec4 color;          // rgb * intensity; w = type (0 directional, 1 point, 2 spot)
+    vec4 position;       // xyz world; w = shadow slot (-1: none)
+    vec4 direction;      // xyz direction of travel; w = cos(outer cone)
+    vec4 params;         // x = cos(inner cone), y = normal offset for shadow lookups (world units)
+    mat4 shadow_matrix;  // world -> light clip space
+};
+
+layout(set = 0, binding = 0) uniform FrameBlock {
+    mat4 view_proj;
+    vec4 camera_position;  // xyz
+    vec4 ambient;          // rgb uniform irradiance
+    ivec4 counts;          // x = light count
+    LightData lights[MAX_LIGHTS];
+} frame;
+
+layout(set = 0, binding = 1) uniform ObjectBlock {
+    mat4 model;
+    mat4 normal_matrix;
+    vec4 albedo;            // rgb linear (when no texture), w = pre-scatter mix
+    vec4 material;          // x roughness, y specular intensity, z eta, w F_dr(eta) (exact, from the CPU)
+    vec4 misc;              // x = mm per world unit
+    vec4 unblurred_weight;  // rgb: weight of the unblurred irradiance (local diffuse: total reflectance)
+    vec4 level_weight[MAX_LEVELS];
+} object;
+
+layout(set = 0, binding = 2) uniform sampler2D albedo_tex;
+layout(set = 0, binding = 3) uniform sampler2D normal_tex;
+layout(set = 0, binding = 4) uniform sampler2D specular_tex;
+layout(set = 0, binding = 5) uniform sampler2DShadow shadow_maps[MAX_LIGHTS];
+layout(set = 0, binding = 6) uniform sampler2D irradiance_tex;
+layout(set = 0, binding = 7) uniform sampler2D level_tex[MAX_LEVELS];
+
+// Unpolarised Fresnel reflectance of a smooth dielectric, light arriving from outside
+// (same formula as sss::fresnel_dielectric).
+float fresnel_dielectric(float eta, float cos_i) {
+    cos_i = clamp(cos_i, 0.0, 1.0);
+    float sin2_t = (1.0 - cos_i * cos_i) / (eta * eta);
+    if (sin2_t >= 1.0) return 1.0;
+    float cos_t = sqrt(1.0 - sin2_t);
+    float r_parl = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+    float r_perp = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+    return 0.5 * (r_parl * r_parl + r_perp * r_perp);
+}
+
+// pow with pow(x, 0) = 1 also for x = 0 (GLSL leaves that undefined).
+vec3 pow_safe(vec3 x, float e) { return e == 0.0 ? vec3(1.0) : pow(max(x, vec3(0.0)), vec3(e)); }
+
+vec3 surface_albedo(vec2 uv) {
+    if (HAS_ALBEDO_TEX != 0) return texture(albedo_tex, uv).rgb;
+    return object.albedo.rgb;
+}
+
+float specular_scale(vec2 uv) {
+    float s = object.material.y;
+    if (HAS_SPECULAR_TEX != 0) s *= texture(specular_tex, uv).r;
+    return s;
+}
+
+vec3 shading_normal(vec3 n, vec4 t, vec2 uv) {
+    vec3 N = normalize(n);
+    if (HAS_NORMAL_TEX != 0) {
+        vec3 T = normalize(t.xyz - N * dot(N, t.xyz));
+        vec3 B = cross(N, T) * t.w;
+        vec3 m = texture(normal_tex, uv).xyz * 2.0 - 1.0;
+        N = normalize(T * m.x + B * m.y + N * m.z);
+    }
+    return N;
+}
+
+float shadow_visibility(int i, vec3 P, vec3 Ngeom) {
+    if (SHADOW_COUNT == 0) return 1.0;
+    int slot = int(frame.lights[i].position.w);
+    if (slot < 0) return 1.0;
+    vec4 c = frame.lights[i].shadow_matrix * vec4(P + Ngeom * frame.lights[i].params.y, 1.0);
+    c.xyz /= c.w;
+    vec2 st = c.xy * 0.5 + 0.5;
+    if (any(lessThan(st, vec2(0.0))) || any(greaterThan(st, vec2(1.0))) || c.z > 1.0) return 1.0;
+    float v = 0.0;
+    for (int s = 0; s < SHADOW_COUNT; ++s)  // descriptor arrays need dynamically uniform indices
+        if (s == slot) v = texture(shadow_maps[s], vec3(st, c.z));
+    return v;
+}
+
+// Irradiance from light i at P (normal incidence), with the direction L towards the light.
+vec3 light_irradiance(int i, vec3 P, vec3 Ngeom, out vec3 L) {
+    LightData light = frame.lights[i];
+    int type = int(light.color.w);
+    vec3 E = light.color.rgb;
+    if (type == 0) {
+        L = -normalize(light.direction.xyz);
+    } else {
+        vec3 d = light.position.xyz - P;
+        float dist2 = max(dot(d, d), 1e-12);
+        L = d * inversesqrt(dist2);
+        E /= dist2;
+        if (type == 2) {
+            float c = dot(-L, normalize(light.direction.xyz));
+            float c_outer = light.direction.w, c_inner = light.params.x;
+            E *= c_inner > c_outer ? smoothstep(c_outer, c_inner, c) : step(c_outer, c);
+        }
+    }
+    return E * shadow_visibility(i, P, Ngeom);
+}
+
+// Irradiance that enters the medium: sum_l E_l cos(theta_l) (1 - s F(eta, cos theta_l)), plus
+// uniform ambient times its hemispherical transmission. The specular layer keeps the rest.
+vec3 transmitted_irradiance(vec3 P, vec3 N, vec3 Ngeom, float s) {
+    vec3 sum = frame.ambient.rgb * (1.0 - s * object.material.w);
+    for (int i = 0; i < frame.counts.x; ++i) {
+        vec3 L;
+        vec3 E = light_irradiance(i, P, Ngeom, L);
+        float c = dot(N, L);
+        if (c > 0.0) sum += E * c * (1.0 - s * fresnel_dielectric(object.material.z, c));
+    }
+    return sum;
+}
+
+// Radiance of the diffuse exitance M leaving towards V: M (1 - s F(eta, cos_o)) / (pi (1 - s F_dr)),
+// normalised so that its cosine-weighted integral over the hemisphere is exactly M.
+vec3 diffuse_radiance(vec3 M, float cos_o, float s) {
+    return M * (1.0 - s * fresnel_dielectric(object.material.z, cos_o)) / (PI * (1.0 - s * object.material.w));
+}
+
+// GGX microfacet specular with the height-correlated Smith term and exact dielectric Fresnel.
+vec3 specular_radiance(vec3 P, vec3 N, vec3 Ngeom, vec3 V, float s) {
+    vec3 sum = vec3(0.0);
+    if (SPECULAR == 0 || s <= 0.0) return sum;
+    float a = max(object.material.x * object.material.x, 1e-4);
+    float a2 = a * a;
+    float NoV = max(dot(N, V), 1e-4);
+    for (int i = 0; i < frame.counts.x; ++i) {
+        vec3 L;
+        vec3 E = light_irradiance(i, P, Ngeom, L);
+        float NoL = dot(N, L);
+        if (NoL <= 0.0) continue;
+        vec3 H = normalize(L + V);
+        float NoH = max(dot(N, H), 0.0);
+        float d = NoH * NoH * (a2 - 1.0) + 1.0;
+        float D = a2 / (PI * d * d);
+        float vis = 0.5 / (NoL * sqrt(NoV * NoV * (1.0 - a2) + a2) + NoV * sqrt(NoL * NoL * (1.0 - a2) + a2));
+        float F = fresnel_dielectric(object.material.z, max(dot(V, H), 0.0));
+        sum += E * NoL * D * vis * F * s;
+    }
+    return sum;
+}
+
+#endif

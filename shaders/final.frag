@@ -1,0 +1,34 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Camera pass: diffuse radiance from the blurred levels (or evaluated locally), post-scatter
+// albedo and Fresnel at exit, plus the specular layer, into linear HDR.
+//   M(x) = w_0 E(x) + sum_k w_k (G(v_k) * E)(x)       exitance from the Gaussian sum
+#include "common.glsl"
+
+layout(location = 0) in vec3 in_world;
+layout(location = 1) in vec3 in_normal;
+layout(location = 2) in vec4 in_tangent;
+layout(location = 3) in vec2 in_uv;
+layout(location = 0) out vec4 out_color;
+
+vec3 unpremultiply(vec4 v) { return v.rgb / max(v.a, 1e-6); }
+
+void main() {
+    vec3 Ng = normalize(in_normal);
+    vec3 N = shading_normal(in_normal, in_tangent, in_uv);
+    vec3 V = normalize(frame.camera_position.xyz - in_world);
+    float s = specular_scale(in_uv);
+    vec3 albedo = surface_albedo(in_uv);
+    float mix_pre = object.albedo.w;
+    vec3 M;
+    if (DIFFUSE_TEXTURE_SPACE != 0) {
+        M = object.unblurred_weight.rgb * unpremultiply(texture(irradiance_tex, in_uv));
+        for (int k = 0; k < LEVEL_COUNT; ++k)
+            M += object.level_weight[k].rgb * unpremultiply(texture(level_tex[k], in_uv));
+    } else {
+        M = object.unblurred_weight.rgb * pow_safe(albedo, mix_pre) * transmitted_irradiance(in_world, N, Ng, s);
+    }
+    vec3 color = pow_safe(albedo, 1.0 - mix_pre) * diffuse_radiance(M, dot(N, V), s);
+    color += specular_radiance(in_world, N, Ng, V, s);
+    out_color = vec4(color, 1.0);
+}

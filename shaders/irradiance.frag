@@ -1,0 +1,20 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Irradiance entering the medium, in texture space, times the pre-scatter albedo. Alpha is
+// coverage: empty texels stay (0, 0, 0, 0) and every later lookup divides by alpha, so blurs
+// near chart borders renormalise instead of pulling in black.
+#include "common.glsl"
+
+layout(location = 0) in vec3 in_world;
+layout(location = 1) in vec3 in_normal;
+layout(location = 2) in vec4 in_tangent;
+layout(location = 3) in vec2 in_uv;
+layout(location = 0) out vec4 out_irradiance;
+
+void main() {
+    vec3 Ng = normalize(in_normal);
+    vec3 N = shading_normal(in_normal, in_tangent, in_uv);
+    float s = specular_scale(in_uv);
+    vec3 E = transmitted_irradiance(in_world, N, Ng, s);
+    out_irradiance = vec4(E * pow_safe(surface_albedo(in_uv), object.albedo.w), 1.0);
+}

@@ -1,0 +1,18 @@
+// Bindings of the full-screen passes (blur, dilate, tonemap, floor copy).
+#ifndef POST_COMMON_GLSL
+#define POST_COMMON_GLSL
+#define MAX_TAPS 31
+
+layout(set = 0, binding = 0) uniform sampler2D source_tex;
+layout(set = 0, binding = 1) uniform sampler2D stretch_tex;
+layout(set = 0, binding = 2) uniform TapBlock { vec4 taps[MAX_TAPS]; } kernel;  // x offset mm, y weight
+
+layout(push_constant) uniform Push {
+    vec2 target_size;
+    vec2 direction;          // (1, 0): along u; (0, 1): along v
+    vec2 constant_stretch;   // mm per unit uv when the stretch map is not used
+    int tap_count;
+    int use_stretch_map;
+    float exposure;
+} pc;
+#endif

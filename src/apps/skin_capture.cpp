@@ -1,0 +1,142 @@
+// skin-capture: renders a scene headless (lavapipe on CI, or a real GPU) and writes PNG/EXR
+// frames, per-pass timings and the frame plan. Argument parsing only; the work is in render/.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <regex>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "gpu/context.h"
+#include "render/image_io.h"
+#include "render/renderer.h"
+#include "render/scene_loader.h"
+
+namespace {
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0;
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+std::string file_safe(const std::string& s) {
+    std::string o;
+    for (char c : s) o += std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' ? c : '_';
+    while (!o.empty() && o.back() == '_') o.pop_back();
+    return o;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"skin-capture: headless texture-space subsurface scattering renderer"};
+    std::string scene_path, out_png, out_exr, size = "1280x720", method = "texture", device, dump_dir;
+    uint32_t irradiance_size = 0;
+    int bench = 0;
+    bool explain = false, json = false, validation = false, no_stretch = false, no_specular = false, floor = false;
+    float exposure = 1.0f;
+    app.add_option("--scene", scene_path, "scene JSON (default: the embedded default scene)");
+    app.add_option("--out", out_png, "PNG output (sRGB, tone-mapped)");
+    app.add_option("--exr", out_exr, "EXR output (linear HDR)");
+    app.add_option("--size", size, "frame size WxH")->capture_default_str();
+    app.add_option("--method", method, "texture | off")->check(CLI::IsMember({"texture", "off"}))->capture_default_str();
+    app.add_option("--irradiance-size", irradiance_size, "pin the irradiance texture size (power of two; 0 = auto)");
+    app.add_flag("--explain", explain, "print the frame plan and why each pass is in or out");
+    app.add_option("--bench", bench, "render N frames and print each pass's median GPU time")->check(CLI::Range(1, 100000));
+    app.add_flag("--json", json, "print timings (and the plan) as JSON");
+    app.add_option("--dump-passes", dump_dir, "write irradiance, stretch and blur levels as EXR into DIR");
+    app.add_option("--device", device, "Vulkan device: gpu | cpu | index | name substring");
+    app.add_flag("--validation", validation, "enable VK_LAYER_KHRONOS_validation; any message fails the run (exit 2)");
+    app.add_flag("--no-stretch-correction", no_stretch, "blur with one constant mm-per-uv (for comparison)");
+    app.add_flag("--no-specular", no_specular, "leave out the specular layer");
+    app.add_option("--exposure", exposure, "exposure multiplier before tone mapping")->capture_default_str();
+    app.add_flag("--bench-floor", floor, "add a texelFetch copy of the irradiance texture (benchmark floor)");
+    CLI11_PARSE(app, argc, argv);
+
+    try {
+        render::RenderOptions options;
+        std::smatch m;
+        if (!std::regex_match(size, m, std::regex(R"((\d+)x(\d+))")) || std::stoul(m[1]) == 0 || std::stoul(m[2]) == 0 ||
+            std::stoul(m[1]) > 16384 || std::stoul(m[2]) > 16384)
+            throw std::runtime_error("--size: expected WxH with 1..16384, got '" + size + "'");
+        options.width = uint32_t(std::stoul(m[1]));
+        options.height = uint32_t(std::stoul(m[2]));
+        options.method = method == "off" ? render::Method::Off : render::Method::TextureSpace;
+        if (irradiance_size && (irradiance_size & (irradiance_size - 1) || irradiance_size < 16 || irradiance_size > 8192))
+            throw std::runtime_error("--irradiance-size: expected a power of two in 16..8192, got " +
+                                     std::to_string(irradiance_size));
+        options.irradiance_size = irradiance_size;
+        options.stretch_correction = !no_stretch;
+        options.specular = !no_specular;
+        options.exposure = exposure;
+        options.floor_pass = floor;
+
+        const render::Scene scene = scene_path.empty() ? render::default_scene() : render::load_scene_file(scene_path);
+        gpu::ContextOptions co;
+        co.validation = validation;
+        co.device = device;
+        gpu::Context ctx(co);
+        render::Renderer renderer(ctx, scene);
+
+        const int frames = std::max(bench, 1);
+        std::map<std::string, std::vector<double>> pass_ms;
+        std::vector<std::string> order;
+        std::vector<double> frame_ms;
+        render::FramePlan first_plan;
+        for (int f = 0; f < frames; ++f) {
+            const render::FramePlan plan = renderer.plan(options);
+            if (f == 0) {
+                first_plan = plan;
+                if (explain && !json) std::cout << plan.explain();
+            }
+            const render::FrameResult r = renderer.render(plan);
+            // The first frame also makes the static stretch maps; benchmark the steady state.
+            if (bench > 1 && f == 0) continue;
+            for (const auto& t : r.timings) {
+                if (!pass_ms.count(t.name)) order.push_back(t.name);
+                pass_ms[t.name].push_back(t.ms);
+            }
+            frame_ms.push_back(r.frame_ms);
+        }
+
+        if (!out_png.empty()) render::write_png(out_png, renderer.read_ldr());
+        if (!out_exr.empty()) render::write_exr(out_exr, renderer.read_hdr());
+        if (!dump_dir.empty()) {
+            std::filesystem::create_directories(dump_dir);
+            for (const auto& name : renderer.resource_names()) {
+                if (name == "ldr" || name == "depth" || name.rfind("blur-temp", 0) == 0) continue;
+                render::write_exr(std::filesystem::path(dump_dir) / (file_safe(name) + ".exr"), renderer.read_resource(name));
+            }
+        }
+
+        if (json) {
+            nlohmann::json j;
+            j["device"] = ctx.device_name();
+            j["width"] = options.width;
+            j["height"] = options.height;
+            j["frames_timed"] = frame_ms.size();
+            j["frame_ms"] = median(frame_ms);
+            j["passes"] = nlohmann::json::array();
+            for (const auto& n : order) j["passes"].push_back({{"name", n}, {"median_ms", median(pass_ms[n])}});
+            if (explain) j["plan"] = first_plan.to_json();
+            std::cout << j.dump(2) << "\n";
+        } else {
+            std::printf("device: %s, %ux%u, %zu frame(s) timed\n", ctx.device_name().c_str(), options.width,
+                        options.height, frame_ms.size());
+            for (const auto& n : order) std::printf("  %-28s %9.3f ms\n", n.c_str(), median(pass_ms[n]));
+            std::printf("  %-28s %9.3f ms\n", "frame (GPU)", median(frame_ms));
+        }
+        if (validation && ctx.validation_message_count() > 0) {
+            std::fprintf(stderr, "skin-capture: error: %zu validation message(s)\n", ctx.validation_message_count());
+            return 2;
+        }
+        return 0;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "skin-capture: error: %s\n", e.what());
+        return 1;
+    }
+}

@@ -1,0 +1,76 @@
+// GPU memory owners: buffers, images (with their view) and samplers, plus the barrier helper
+// that tracks each image's layout so passes can declare what they read and write.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+#include "gpu/context.h"
+#include "gpu/unique.h"
+
+namespace gpu {
+
+class Buffer {
+public:
+    Buffer() = default;
+    Buffer(const Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, bool host_visible);
+    VkBuffer get() const { return buffer_; }
+    VkDeviceSize size() const { return size_; }
+    void* mapped() const { return mapped_; }  // host-visible buffers only (persistently mapped)
+    void write(const void* data, VkDeviceSize bytes, VkDeviceSize offset = 0);
+
+private:
+    Unique<VkBuffer> buffer_;
+    Unique<VkDeviceMemory> memory_;
+    VkDeviceSize size_ = 0;
+    void* mapped_ = nullptr;
+};
+
+struct ImageDesc {
+    std::string name;
+    VkFormat format = VK_FORMAT_R16G16B16A16_SFLOAT;
+    uint32_t width = 1, height = 1;
+    VkImageUsageFlags usage = VK_IMAGE_USAGE_SAMPLED_BIT;
+};
+
+// Image + memory + view; remembers its current layout and the last access for barriers.
+class Image {
+public:
+    Image() = default;
+    Image(const Context& ctx, const ImageDesc& desc);
+    VkImage get() const { return image_; }
+    VkImageView view() const { return view_; }
+    const ImageDesc& desc() const { return desc_; }
+    VkExtent2D extent() const { return {desc_.width, desc_.height}; }
+    VkImageAspectFlags aspect() const;
+    bool is_depth() const;
+
+    // Records a barrier to `layout` for the given use (no-op when already there for a read).
+    void transition(VkCommandBuffer cmd, VkImageLayout layout, VkPipelineStageFlags2 stage, VkAccessFlags2 access);
+    VkImageLayout layout() const { return layout_; }
+
+private:
+    ImageDesc desc_;
+    Unique<VkImage> image_;
+    Unique<VkDeviceMemory> memory_;
+    Unique<VkImageView> view_;
+    VkImageLayout layout_ = VK_IMAGE_LAYOUT_UNDEFINED;
+    VkPipelineStageFlags2 stage_ = VK_PIPELINE_STAGE_2_NONE;
+    VkAccessFlags2 access_ = VK_ACCESS_2_NONE;
+};
+
+Unique<VkSampler> make_sampler(const Context& ctx, VkFilter filter, VkSamplerAddressMode address,
+                               bool compare_depth = false);
+
+// Uploads tightly packed pixels (all of mip 0) and leaves the image ready for sampling.
+void upload_image(const Context& ctx, Image& image, const void* pixels, size_t bytes);
+
+// Copies an image to host memory (waits for the GPU). Returns tightly packed rows.
+std::vector<uint8_t> read_image(const Context& ctx, Image& image, size_t bytes_per_pixel);
+
+size_t bytes_per_pixel(VkFormat format);
+
+}  // namespace gpu

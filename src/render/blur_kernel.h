@@ -1,0 +1,23 @@
+// 1-D blur kernels for the Gaussian chain, computed on the CPU (shaders only sum weighted taps).
+#pragma once
+
+#include <vector>
+
+namespace render {
+
+struct BlurTap {
+    float offset_mm;  // along the blur axis, on the surface
+    float weight;
+};
+
+// Symmetric taps at offsets i * spacing_mm, |i| <= n, whose weights are a sampled Gaussian
+// exp(-x^2 / 2s^2) normalised to 1, with s chosen so the kernel's discrete variance
+// sum_i w_i x_i^2 equals `variance_mm2` exactly. Because variances add under convolution
+// (G(v1) * G(v2) = G(v1 + v2)), a chain of such kernels reaches each Gaussian's variance
+// exactly, whatever the spacing. n = ceil(3 sigma / spacing), at least 1, at most max_half_taps.
+std::vector<BlurTap> make_blur_taps(double variance_mm2, double spacing_mm, int max_half_taps);
+
+// Variance of a tap set (sum w x^2 / sum w), for tests and --explain.
+double tap_variance(const std::vector<BlurTap>& taps);
+
+}  // namespace render

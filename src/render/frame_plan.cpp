@@ -1,0 +1,347 @@
+#include "render/frame_plan.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+namespace render {
+
+namespace {
+
+// Plan constants. Each says why it has its value.
+constexpr uint32_t kMinIrradianceSize = 128;   // below this the atlas' charts lose their gutters
+constexpr uint32_t kMaxIrradianceSize = 2048;  // 32 MiB per RGBA16F level; beyond it lavapipe crawls
+constexpr uint32_t kMinLevelSize = 32;
+constexpr uint32_t kStaticStretchSize = 1024;  // made once, sampled bilinearly at any level size
+// A level is stored at the coarsest resolution whose texel is at most sigma / kTexelsPerSigma of
+// that level's (total) Gaussian: a Gaussian of two texels' sigma is smooth under bilinear lookup.
+constexpr double kTexelsPerSigma = 2.0;
+constexpr int kMaxHalfTaps = 15;               // matches MAX_TAPS = 31 in shaders/blur.frag
+
+uint32_t round_pow2(double x) {
+    return uint32_t(1) << int(std::lround(std::log2(std::max(x, 1.0))));
+}
+uint32_t ceil_pow2(double x) {
+    return uint32_t(1) << int(std::ceil(std::log2(std::max(x, 1.0)) - 1e-9));
+}
+
+double weighted_median(std::vector<std::pair<double, double>> v) {
+    if (v.empty()) return 0;
+    std::sort(v.begin(), v.end());
+    double total = 0;
+    for (auto& p : v) total += p.second;
+    double acc = 0;
+    for (auto& p : v) {
+        acc += p.second;
+        if (acc >= 0.5 * total) return p.first;
+    }
+    return v.back().first;
+}
+
+std::string fmt(double v, int precision = 3) {
+    std::ostringstream s;
+    s.precision(precision);
+    s << v;
+    return s.str();
+}
+
+std::string rgb_str(const sss::Rgb& c) { return "(" + fmt(c[0]) + ", " + fmt(c[1]) + ", " + fmt(c[2]) + ")"; }
+
+// Screen radius in pixels of a world-space sphere seen by the camera.
+double screen_radius_px(const Camera& cam, const RenderOptions& o, glm::vec3 center, float radius) {
+    if (cam.orthographic) return radius / (0.5 * cam.ortho_height) * 0.5 * o.height;
+    const double d = std::max(double(glm::length(center - cam.position)), 1.01 * radius);
+    const double t = std::tan(0.5 * double(cam.fov_y_deg) * std::numbers::pi / 180.0);
+    return radius / (std::sqrt(d * d - double(radius) * radius) * t) * 0.5 * o.height;
+}
+
+}  // namespace
+
+const char* pass_kind_name(PassKind kind) {
+    switch (kind) {
+        case PassKind::Shadow: return "shadow";
+        case PassKind::Stretch: return "stretch";
+        case PassKind::StretchDilate: return "stretch-dilate";
+        case PassKind::Irradiance: return "irradiance";
+        case PassKind::BlurU: return "blur-u";
+        case PassKind::BlurV: return "blur-v";
+        case PassKind::Final: return "final";
+        case PassKind::Tonemap: return "tonemap";
+        case PassKind::FloorCopy: return "floor-copy";
+    }
+    return "?";
+}
+
+std::string shadow_map_name(int slot) { return "shadow-map[" + std::to_string(slot) + "]"; }
+std::string stretch_name(const Object& o) { return "stretch[" + o.name + "]"; }
+std::string irradiance_name(const Object& o) { return "irradiance[" + o.name + "]"; }
+std::string level_name(const Object& o, int level) { return "level[" + o.name + "][" + std::to_string(level) + "]"; }
+std::string blur_temp_name(const Object& o, int level) { return "blur-temp[" + o.name + "][" + std::to_string(level) + "]"; }
+
+std::vector<ObjectStats> compute_scene_stats(const Scene& scene) {
+    std::vector<ObjectStats> out;
+    for (const auto& obj : scene.objects) {
+        ObjectStats s;
+        std::vector<std::pair<double, double>> su, sv;
+        glm::vec3 lo(1e30f), hi(-1e30f);
+        std::vector<glm::dvec3> world(obj.mesh.vertices.size());
+        for (size_t i = 0; i < world.size(); ++i) {
+            world[i] = glm::dvec3(obj.model * glm::vec4(obj.mesh.vertices[i].position, 1.0f));
+            lo = glm::min(lo, glm::vec3(world[i]));
+            hi = glm::max(hi, glm::vec3(world[i]));
+        }
+        const double mm_per_unit = 1.0 / obj.world_units_per_mm;
+        for (size_t t = 0; t + 2 < obj.mesh.indices.size(); t += 3) {
+            const auto& i = obj.mesh.indices;
+            const glm::dvec3 e1 = (world[i[t + 1]] - world[i[t]]) * mm_per_unit;
+            const glm::dvec3 e2 = (world[i[t + 2]] - world[i[t]]) * mm_per_unit;
+            const glm::dvec2 d1 = glm::dvec2(obj.mesh.vertices[i[t + 1]].uv - obj.mesh.vertices[i[t]].uv);
+            const glm::dvec2 d2 = glm::dvec2(obj.mesh.vertices[i[t + 2]].uv - obj.mesh.vertices[i[t]].uv);
+            const double area = 0.5 * glm::length(glm::cross(e1, e2));
+            const double det = d1.x * d2.y - d1.y * d2.x;  // twice the signed UV area
+            s.surface_area_mm2 += area;
+            s.uv_coverage += 0.5 * std::abs(det);
+            if (std::abs(det) < 1e-14) continue;
+            // [dP/du dP/dv] = [e1 e2] * inverse([d1 d2]): the UV Jacobian of the triangle.
+            const glm::dvec3 dpdu = (e1 * d2.y - e2 * d1.y) / det;
+            const glm::dvec3 dpdv = (e2 * d1.x - e1 * d2.x) / det;
+            su.emplace_back(glm::length(dpdu), area);
+            sv.emplace_back(glm::length(dpdv), area);
+        }
+        s.mm_per_uv_u = weighted_median(su);
+        s.mm_per_uv_v = weighted_median(sv);
+        s.center = 0.5f * (lo + hi);
+        s.radius = 0.5f * glm::length(hi - lo);
+        out.push_back(s);
+    }
+    return out;
+}
+
+FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& stats, const RenderOptions& options,
+                          const PlanState& state) {
+    FramePlan plan;
+    plan.options = options;
+
+    // 1. Shadow maps: one per light that casts shadows.
+    for (int l = 0; l < int(scene.lights.size()); ++l) {
+        const Light& light = scene.lights[l];
+        const std::string name = "shadow[" + std::to_string(l) + "]";
+        if (!light.cast_shadows) {
+            plan.left_out.push_back({name, "light " + std::to_string(l) + " casts no shadows"});
+            continue;
+        }
+        const int slot = int(plan.shadowed_lights.size());
+        plan.shadowed_lights.push_back(l);
+        PlannedPass p{PassKind::Shadow, name};
+        p.light = l;
+        p.width = p.height = uint32_t(light.shadow_map_size);
+        p.writes = {shadow_map_name(slot)};
+        p.why = "light " + std::to_string(l) + " casts shadows";
+        plan.passes.push_back(p);
+    }
+    std::vector<std::string> shadow_reads;
+    for (int s = 0; s < int(plan.shadowed_lights.size()); ++s) shadow_reads.push_back(shadow_map_name(s));
+
+    // 2. Texture-space diffusion per object with a profile.
+    for (int oi = 0; oi < int(scene.objects.size()); ++oi) {
+        const Object& obj = scene.objects[oi];
+        const ObjectStats& st = stats[oi];
+        ObjectPlan op;
+        op.object = oi;
+        const auto& profile = obj.material.profile;
+        if (profile) op.total_reflectance = profile->weight_sum();
+        const std::string tag = "[" + obj.name + "]";
+        if (!profile || options.method == Method::Off) {
+            const std::string why = !profile ? "object '" + obj.name + "' has no diffusion profile"
+                                             : "method off: diffuse is evaluated locally";
+            for (const char* k : {"stretch", "irradiance", "blur"}) plan.left_out.push_back({k + tag, why});
+            op.notes.push_back(why + (profile ? ", scaled by the profile's total reflectance" : ""));
+            plan.objects.push_back(op);
+            continue;
+        }
+        op.texture_space = true;
+
+        // Irradiance size: pinned, or matched to the object's pixel density on screen. A surface
+        // patch facing the camera at the bounding sphere's distance gets about one texel per
+        // pixel: N^2 = area_mm2 * (r_px / R_mm)^2 / uv_coverage.
+        const double r_px = screen_radius_px(scene.camera, options, st.center, st.radius);
+        const double radius_mm = st.radius / obj.world_units_per_mm;
+        if (options.irradiance_size) {
+            op.irradiance_size = options.irradiance_size;
+            op.size_why = "pinned by --irradiance-size";
+        } else {
+            const double n = std::sqrt(st.surface_area_mm2 / std::max(st.uv_coverage, 1e-3)) * r_px / radius_mm;
+            op.irradiance_size = std::clamp(round_pow2(n), kMinIrradianceSize, kMaxIrradianceSize);
+            op.size_why = "screen footprint: radius " + fmt(r_px, 4) + " px needs about " + fmt(n, 4) +
+                          " texels across (nearest power of two, clamped to " + std::to_string(kMinIrradianceSize) +
+                          ".." + std::to_string(kMaxIrradianceSize) + ")";
+        }
+        const uint32_t N = op.irradiance_size;
+        auto texel_mm_at = [&](uint32_t size) { return std::sqrt(st.mm_per_uv_u * st.mm_per_uv_v) / size; };
+        op.texel_mm = texel_mm_at(N);
+        op.stretch_size = obj.is_static ? kStaticStretchSize : N;
+
+        // Stretch map: static meshes keep the one from an earlier frame.
+        const bool stretch_ready = oi < int(state.stretch_ready.size()) && state.stretch_ready[oi];
+        if (stretch_ready) {
+            plan.left_out.push_back({"stretch" + tag, "static mesh: stretch map made in an earlier frame"});
+        } else {
+            PlannedPass s{PassKind::Stretch, "stretch" + tag};
+            s.object = oi;
+            s.width = s.height = op.stretch_size;
+            s.writes = {stretch_name(obj) + "-raw"};
+            s.why = obj.is_static ? "static mesh: made once, kept for later frames" : "deforming mesh: every frame";
+            plan.passes.push_back(s);
+            PlannedPass d{PassKind::StretchDilate, "stretch-dilate" + tag};
+            d.object = oi;
+            d.width = d.height = op.stretch_size;
+            d.reads = {stretch_name(obj) + "-raw"};
+            d.writes = {stretch_name(obj)};
+            d.why = "pads chart borders so blur taps near seams see a valid stretch";
+            plan.passes.push_back(d);
+        }
+
+        PlannedPass irr{PassKind::Irradiance, "irradiance" + tag};
+        irr.object = oi;
+        irr.width = irr.height = N;
+        irr.reads = shadow_reads;
+        irr.writes = {irradiance_name(obj)};
+        irr.why = op.size_why;
+        plan.passes.push_back(irr);
+
+        // Gaussian chain: level k = blur(level k-1, v_k - v_{k-1}), since G(a) * G(b) = G(a + b).
+        double prev_var = 0;
+        uint32_t prev_size = N;
+        std::string prev = irradiance_name(obj);
+        for (int g = 0; g < int(profile->gaussians.size()); ++g) {
+            const auto& term = profile->gaussians[g];
+            const double sigma = std::sqrt(term.variance_mm2);
+            const std::string gname = "gaussian " + std::to_string(g) + " (v = " + fmt(term.variance_mm2) + " mm^2)";
+            if (sigma < op.texel_mm) {
+                for (int c = 0; c < 3; ++c) op.unblurred_weight[c] += term.weights[c];
+                plan.left_out.push_back({"blur" + tag + "[g" + std::to_string(g) + "]",
+                                         gname + ": sigma " + fmt(sigma) + " mm is narrower than a texel (" +
+                                             fmt(op.texel_mm) + " mm); its weight joins the unblurred term"});
+                continue;
+            }
+            if (term.weights[0] + term.weights[1] + term.weights[2] <= 0) {
+                plan.left_out.push_back({"blur" + tag + "[g" + std::to_string(g) + "]", gname + ": zero weight"});
+                continue;
+            }
+            PlannedLevel lv;
+            lv.gaussian = g;
+            lv.variance_mm2 = term.variance_mm2;
+            lv.increment_mm2 = term.variance_mm2 - prev_var;
+            lv.weight = term.weights;
+            lv.size = std::clamp(ceil_pow2(N * op.texel_mm * kTexelsPerSigma / sigma), std::min(kMinLevelSize, prev_size),
+                                 prev_size);
+            const double level_texel = texel_mm_at(lv.size);
+            auto taps = make_blur_taps(lv.increment_mm2, level_texel, kMaxHalfTaps);
+            lv.taps = int(taps.size());
+            const int level = int(op.levels.size());
+            const std::string size_note = lv.size == N ? "full resolution" : "reduced to " + std::to_string(lv.size) +
+                                                                                 "^2 (texel " + fmt(level_texel) +
+                                                                                 " mm <= sigma/" + fmt(kTexelsPerSigma) + ")";
+            for (PassKind kind : {PassKind::BlurU, PassKind::BlurV}) {
+                PlannedPass b{kind, std::string(pass_kind_name(kind)) + tag + "[" + std::to_string(level) + "]"};
+                b.object = oi;
+                b.level = level;
+                b.width = b.height = lv.size;
+                b.reads = {kind == PassKind::BlurU ? prev : blur_temp_name(obj, level), stretch_name(obj)};
+                b.writes = {kind == PassKind::BlurU ? blur_temp_name(obj, level) : level_name(obj, level)};
+                b.why = gname + ": adds " + fmt(lv.increment_mm2) + " mm^2 with " + std::to_string(taps.size()) +
+                        " taps, " + size_note;
+                b.taps = taps;
+                plan.passes.push_back(b);
+            }
+            op.levels.push_back(lv);
+            prev_var = term.variance_mm2;
+            prev_size = lv.size;
+            prev = level_name(obj, level);
+        }
+        plan.objects.push_back(op);
+    }
+
+    // 3. Camera pass: diffuse from the levels (or local) plus the specular layer, linear HDR.
+    PlannedPass fin{PassKind::Final, "final"};
+    fin.width = options.width;
+    fin.height = options.height;
+    fin.reads = shadow_reads;
+    for (const auto& op : plan.objects) {
+        if (!op.texture_space) continue;
+        const Object& obj = scene.objects[op.object];
+        fin.reads.push_back(irradiance_name(obj));
+        for (int l = 0; l < int(op.levels.size()); ++l) fin.reads.push_back(level_name(obj, l));
+    }
+    fin.writes = {"hdr", "depth"};
+    fin.why = options.specular ? "diffuse + specular into linear HDR" : "diffuse only (specular layer off)";
+    plan.passes.push_back(fin);
+    if (!options.specular) plan.left_out.push_back({"specular", "switched off by the options"});
+
+    PlannedPass tm{PassKind::Tonemap, "tonemap"};
+    tm.width = options.width;
+    tm.height = options.height;
+    tm.reads = {"hdr"};
+    tm.writes = {"ldr"};
+    tm.why = "exposure, filmic curve, sRGB encoding for PNG and display";
+    plan.passes.push_back(tm);
+
+    if (options.floor_pass) {
+        for (const auto& op : plan.objects) {
+            if (!op.texture_space) continue;
+            const Object& obj = scene.objects[op.object];
+            PlannedPass f{PassKind::FloorCopy, "floor-copy[" + obj.name + "]"};
+            f.object = op.object;
+            f.width = f.height = op.irradiance_size;
+            f.reads = {irradiance_name(obj)};
+            f.writes = {"floor-copy-target[" + obj.name + "]"};
+            f.why = "benchmark floor: one texelFetch per texel of the irradiance texture";
+            plan.passes.push_back(f);
+            break;
+        }
+    }
+    return plan;
+}
+
+std::vector<std::string> FramePlan::pass_names() const {
+    std::vector<std::string> n;
+    for (const auto& p : passes) n.push_back(p.name);
+    return n;
+}
+
+std::string FramePlan::explain() const {
+    std::ostringstream s;
+    s << "frame plan: " << options.width << "x" << options.height << ", method "
+      << (options.method == Method::TextureSpace ? "texture" : "off") << ", " << passes.size() << " passes\n";
+    for (const auto& p : passes) {
+        s << "  run  " << p.name << "  " << p.width << "x" << p.height << "  -- " << p.why << "\n";
+    }
+    for (const auto& l : left_out) s << "  skip " << l.name << "  -- " << l.why << "\n";
+    for (const auto& op : objects) {
+        s << "  object " << op.object << ": "
+          << (op.texture_space ? "texture-space, irradiance " + std::to_string(op.irradiance_size) + "^2, texel " +
+                                     fmt(op.texel_mm) + " mm, " + std::to_string(op.levels.size()) + " blurred levels"
+                               : std::string("local diffuse"))
+          << ", unblurred weight " << rgb_str(op.unblurred_weight) << ", total reflectance "
+          << rgb_str(op.total_reflectance) << "\n";
+        for (const auto& n : op.notes) s << "    note: " << n << "\n";
+    }
+    return s.str();
+}
+
+nlohmann::json FramePlan::to_json() const {
+    nlohmann::json j;
+    j["width"] = options.width;
+    j["height"] = options.height;
+    j["passes"] = nlohmann::json::array();
+    for (const auto& p : passes)
+        j["passes"].push_back({{"name", p.name}, {"kind", pass_kind_name(p.kind)}, {"width", p.width},
+                               {"height", p.height}, {"reads", p.reads}, {"writes", p.writes}, {"why", p.why},
+                               {"taps", p.taps.size()}});
+    j["left_out"] = nlohmann::json::array();
+    for (const auto& l : left_out) j["left_out"].push_back({{"name", l.name}, {"why", l.why}});
+    return j;
+}
+
+}  // namespace render

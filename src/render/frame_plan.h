@@ -1,0 +1,107 @@
+// The frame plan: which passes run this frame, at what size, and why the others do not.
+// It is plain data, made on the CPU before any command is recorded; the renderer only executes
+// it. Leaving a pass out or changing a resolution is a change here, never in draw code.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+#include <nlohmann/json.hpp>
+
+#include "render/blur_kernel.h"
+#include "render/scene.h"
+
+namespace render {
+
+enum class Method { TextureSpace, Off };
+
+struct RenderOptions {
+    uint32_t width = 1280, height = 720;
+    Method method = Method::TextureSpace;
+    uint32_t irradiance_size = 0;    // 0: follow the object's screen footprint
+    bool stretch_correction = true;  // false: one constant mm-per-uv for the whole atlas (tests)
+    bool specular = true;            // the specular layer (Fresnel terms stay either way)
+    float exposure = 1.0f;
+    bool floor_pass = false;         // benchmark: add a plain texelFetch copy of the irradiance
+};
+
+// Per-object facts the plan needs, measured once from the mesh on the CPU.
+struct ObjectStats {
+    double mm_per_uv_u = 0, mm_per_uv_v = 0;  // area-weighted median of |dP/du|, |dP/dv| in mm
+    double uv_coverage = 0;                   // fraction of [0,1]^2 covered by the atlas
+    double surface_area_mm2 = 0;
+    glm::vec3 center{0.0f};                   // world bounding sphere
+    float radius = 0.0f;
+};
+std::vector<ObjectStats> compute_scene_stats(const Scene& scene);
+
+enum class PassKind { Shadow, Stretch, StretchDilate, Irradiance, BlurU, BlurV, Final, Tonemap, FloorCopy };
+const char* pass_kind_name(PassKind kind);
+
+struct PlannedPass {
+    PassKind kind;
+    std::string name;               // unique in the frame, e.g. "blur-u[bust][2]"
+    int object = -1, light = -1, level = -1;
+    uint32_t width = 0, height = 0;
+    std::vector<std::string> reads, writes;  // resource names
+    std::string why;
+    std::vector<BlurTap> taps;      // blur passes
+};
+
+struct LeftOut {
+    std::string name, why;
+};
+
+struct PlannedLevel {
+    int gaussian = -1;              // index into the profile's (sorted) Gaussians
+    double variance_mm2 = 0;        // total variance of this level
+    double increment_mm2 = 0;       // variance added by this level's blur
+    uint32_t size = 0;              // resolution of this level's textures
+    sss::Rgb weight{0, 0, 0};
+    int taps = 0;
+};
+
+struct ObjectPlan {
+    int object = -1;
+    bool texture_space = false;
+    uint32_t irradiance_size = 0;
+    uint32_t stretch_size = 0;
+    std::string size_why;
+    double texel_mm = 0;            // representative texel size at irradiance_size
+    std::vector<PlannedLevel> levels;
+    sss::Rgb unblurred_weight{0, 0, 0};  // weight of the irradiance itself (sub-texel Gaussians)
+    sss::Rgb total_reflectance{1, 1, 1}; // sum of all weights (local diffuse uses it)
+    std::vector<std::string> notes;
+};
+
+struct FramePlan {
+    RenderOptions options;
+    std::vector<PlannedPass> passes;
+    std::vector<LeftOut> left_out;
+    std::vector<ObjectPlan> objects;
+    std::vector<int> shadowed_lights;  // light index per shadow map slot
+
+    std::vector<std::string> pass_names() const;
+    std::string explain() const;       // the --explain text
+    nlohmann::json to_json() const;
+};
+
+// Inputs that change between frames without changing the scene.
+struct PlanState {
+    std::vector<bool> stretch_ready;   // per object: a stretch map from an earlier frame is valid
+};
+
+FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& stats, const RenderOptions& options,
+                          const PlanState& state);
+
+// Resource names, shared by the plan and the renderer.
+std::string shadow_map_name(int slot);
+std::string stretch_name(const Object& o);
+std::string irradiance_name(const Object& o);
+std::string level_name(const Object& o, int level);
+std::string blur_temp_name(const Object& o, int level);
+
+}  // namespace render

@@ -1,0 +1,51 @@
+// Host mirrors of the std140 uniform blocks in shaders/common.glsl and post_common.glsl.
+#pragma once
+
+#include <glm/glm.hpp>
+
+namespace render {
+
+constexpr int kMaxLights = 4;   // MAX_LIGHTS
+constexpr int kMaxLevels = 8;   // MAX_LEVELS
+constexpr int kMaxTaps = 31;    // MAX_TAPS
+
+struct alignas(16) LightData {
+    glm::vec4 color;
+    glm::vec4 position;
+    glm::vec4 direction;
+    glm::vec4 params;
+    glm::mat4 shadow_matrix;
+};
+
+struct alignas(16) FrameBlock {
+    glm::mat4 view_proj;
+    glm::vec4 camera_position;
+    glm::vec4 ambient;
+    glm::ivec4 counts;
+    LightData lights[kMaxLights];
+};
+
+struct alignas(16) ObjectBlock {
+    glm::mat4 model;
+    glm::mat4 normal_matrix;
+    glm::vec4 albedo;
+    glm::vec4 material;
+    glm::vec4 misc;
+    glm::vec4 unblurred_weight;
+    glm::vec4 level_weight[kMaxLevels];
+};
+
+struct TapBlock {
+    glm::vec4 taps[kMaxTaps];
+};
+
+struct PostPush {
+    glm::vec2 target_size;
+    glm::vec2 direction;
+    glm::vec2 constant_stretch;
+    int tap_count;
+    int use_stretch_map;
+    float exposure;
+};
+
+}  // namespace render

@@ -1,0 +1,624 @@
+#include "render/renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <functional>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/packing.hpp>
+
+#include "gpu/check.h"
+#include "render/gpu_types.h"
+#include "sss/fresnel.h"
+
+#include "shaders/blur.frag.h"
+#include "shaders/dilate.frag.h"
+#include "shaders/final.frag.h"
+#include "shaders/floor_copy.frag.h"
+#include "shaders/fullscreen.vert.h"
+#include "shaders/irradiance.frag.h"
+#include "shaders/mesh_camera.vert.h"
+#include "shaders/mesh_uv.vert.h"
+#include "shaders/shadow.vert.h"
+#include "shaders/stretch.frag.h"
+#include "shaders/tonemap.frag.h"
+
+namespace render {
+
+namespace {
+
+constexpr VkFormat kColorFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
+constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
+constexpr VkFormat kLdrFormat = VK_FORMAT_R8G8B8A8_UNORM;
+constexpr uint32_t kTapBlockStride = 512;  // >= sizeof(TapBlock) and any minUniformBufferOffsetAlignment
+constexpr uint32_t kMaxTapBlocks = 128;
+constexpr uint32_t kMaxSetsPerFrame = 512;
+
+template <size_t N>
+std::span<const uint32_t> spv(const uint32_t (&a)[N]) {
+    return {a, N};
+}
+
+std::vector<VkVertexInputBindingDescription> mesh_bindings() { return {{0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX}}; }
+std::vector<VkVertexInputAttributeDescription> mesh_attributes() {
+    return {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, uint32_t(offsetof(Vertex, position))},
+            {1, 0, VK_FORMAT_R32G32B32_SFLOAT, uint32_t(offsetof(Vertex, normal))},
+            {2, 0, VK_FORMAT_R32G32B32A32_SFLOAT, uint32_t(offsetof(Vertex, tangent))},
+            {3, 0, VK_FORMAT_R32G32_SFLOAT, uint32_t(offsetof(Vertex, uv))}};
+}
+
+VkRenderingAttachmentInfo attachment(VkImageView view, VkImageLayout layout, VkClearValue clear) {
+    VkRenderingAttachmentInfo a{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    a.imageView = view;
+    a.imageLayout = layout;
+    a.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    a.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    a.clearValue = clear;
+    return a;
+}
+
+void begin_rendering(VkCommandBuffer cmd, gpu::Image* color, gpu::Image* depth, VkClearColorValue clear_color) {
+    const VkExtent2D extent = color ? color->extent() : depth->extent();
+    VkRenderingAttachmentInfo c{}, d{};
+    VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
+    info.renderArea = {{0, 0}, extent};
+    info.layerCount = 1;
+    if (color) {
+        VkClearValue v{};
+        v.color = clear_color;
+        c = attachment(color->view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, v);
+        info.colorAttachmentCount = 1;
+        info.pColorAttachments = &c;
+    }
+    if (depth) {
+        VkClearValue v{};
+        v.depthStencil = {1.0f, 0};
+        d = attachment(depth->view(), VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, v);
+        info.pDepthAttachment = &d;
+    }
+    vkCmdBeginRendering(cmd, &info);
+    VkViewport vp{0, 0, float(extent.width), float(extent.height), 0, 1};
+    VkRect2D sc{{0, 0}, extent};
+    vkCmdSetViewport(cmd, 0, 1, &vp);
+    vkCmdSetScissor(cmd, 0, 1, &sc);
+}
+
+glm::vec4 rgb4(const sss::Rgb& c, float w = 0) { return {float(c[0]), float(c[1]), float(c[2]), w}; }
+
+struct SceneBounds {
+    glm::vec3 center{0};
+    float radius = 1;
+};
+
+SceneBounds scene_bounds(const std::vector<ObjectStats>& stats) {
+    glm::vec3 lo(1e30f), hi(-1e30f);
+    for (const auto& s : stats) {
+        lo = glm::min(lo, s.center - glm::vec3(s.radius));
+        hi = glm::max(hi, s.center + glm::vec3(s.radius));
+    }
+    if (stats.empty()) return {};
+    return {0.5f * (lo + hi), std::max(0.5f * glm::length(hi - lo) / std::sqrt(3.0f), 1e-6f)};
+}
+
+glm::vec3 any_perpendicular_up(glm::vec3 dir) {
+    return std::abs(dir.y) < 0.99f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
+}
+
+// World -> light clip matrix (depth in [0, 1]) and the world size of one shadow texel at the scene.
+std::pair<glm::mat4, float> light_matrix(const Light& light, const SceneBounds& b, int index) {
+    const float R = b.radius * 1.05f;
+    if (light.type == LightType::Directional) {
+        const glm::vec3 dir = glm::normalize(light.direction);
+        const glm::mat4 view = glm::lookAt(b.center - dir * 2.0f * R, b.center, any_perpendicular_up(dir));
+        return {glm::ortho(-R, R, -R, R, 0.0f, 4.0f * R) * view, 2.0f * R / light.shadow_map_size};
+    }
+    const float dist = glm::length(b.center - light.position);
+    if (dist <= R)
+        throw SceneError("lights[" + std::to_string(index) +
+                         "]: a point or spot light inside the scene bounds cannot cast shadows (no cube shadow maps)");
+    const glm::vec3 dir = light.type == LightType::Spot ? glm::normalize(light.direction)
+                                                        : glm::normalize(b.center - light.position);
+    float half_angle = std::asin(std::min(R / dist, 0.999f));
+    if (light.type == LightType::Spot) half_angle = std::min(half_angle + std::abs(glm::dot(dir, glm::normalize(b.center - light.position)) - 1.0f) + glm::radians(light.outer_cone_deg), glm::radians(89.0f));
+    const float near = std::max(dist - R, 1e-3f * R), far = dist + R;
+    const glm::mat4 view = glm::lookAt(light.position, light.position + dir, any_perpendicular_up(dir));
+    return {glm::perspective(2.0f * half_angle, 1.0f, near, far) * view,
+            2.0f * dist * std::tan(half_angle) / light.shadow_map_size};
+}
+
+}  // namespace
+
+struct Renderer::GpuObject {
+    gpu::Buffer vertices, indices;
+    uint32_t index_count = 0;
+    std::unique_ptr<gpu::Image> albedo, normal, specular;
+    gpu::Buffer uniforms;
+};
+
+struct Renderer::Pipelines {
+    gpu::Unique<VkDescriptorSetLayout> mesh_set, post_set;
+    gpu::Unique<VkPipelineLayout> mesh_layout, post_layout, shadow_layout;
+    std::map<std::string, gpu::Unique<VkPipeline>> cache;
+    gpu::Unique<VkDescriptorPool> pool;
+    gpu::Unique<VkSampler> linear_clamp, linear_border, nearest_clamp, shadow_compare, linear_repeat;
+    std::unique_ptr<gpu::Image> white, black, depth_one;
+    gpu::Buffer frame_uniforms, taps;
+};
+
+Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
+    : ctx_(ctx), scene_(scene), stats_(compute_scene_stats(scene)), stretch_ready_(scene.objects.size(), false),
+      timer_(ctx, 256) {
+    if (scene_.lights.size() > size_t(kMaxLights))
+        throw SceneError(scene_.origin + ": lights: at most " + std::to_string(kMaxLights) + " lights are supported");
+    const SceneBounds bounds = scene_bounds(stats_);
+    for (int l = 0; l < int(scene_.lights.size()); ++l)
+        if (scene_.lights[l].cast_shadows) light_matrix(scene_.lights[l], bounds, l);  // validates placement
+    for (const auto& o : scene_.objects)
+        if (o.material.profile && o.material.profile->gaussians.size() > size_t(kMaxLevels))
+            throw SceneError(o.material.profile_origin + ": gaussians: at most " + std::to_string(kMaxLevels) +
+                             " Gaussians are supported by the renderer");
+
+    auto p = std::make_unique<Pipelines>();
+    const gpu::DescriptorBinding mesh_bindings_desc[] = {
+        {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER},
+        {1, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER},
+        {2, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},
+        {3, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},
+        {4, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},
+        {5, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, uint32_t(kMaxLights)},
+        {6, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},
+        {7, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, uint32_t(kMaxLevels)},
+    };
+    p->mesh_set = gpu::make_descriptor_set_layout(ctx, mesh_bindings_desc);
+    const gpu::DescriptorBinding post_bindings_desc[] = {
+        {0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},
+        {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},
+        {2, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER},
+    };
+    p->post_set = gpu::make_descriptor_set_layout(ctx, post_bindings_desc);
+    VkDescriptorSetLayout ms = p->mesh_set, ps = p->post_set;
+    p->mesh_layout = gpu::make_pipeline_layout(ctx, std::span(&ms, 1), sizeof(glm::vec4));
+    p->post_layout = gpu::make_pipeline_layout(ctx, std::span(&ps, 1), sizeof(PostPush));
+    p->shadow_layout = gpu::make_pipeline_layout(ctx, {}, sizeof(glm::mat4));
+    p->pool = gpu::make_descriptor_pool(ctx, kMaxSetsPerFrame);
+    p->linear_clamp = gpu::make_sampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE);
+    p->linear_border = gpu::make_sampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER);
+    p->nearest_clamp = gpu::make_sampler(ctx, VK_FILTER_NEAREST, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE);
+    p->shadow_compare = gpu::make_sampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER, true);
+    p->linear_repeat = gpu::make_sampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_REPEAT);
+
+    const uint8_t white[4] = {255, 255, 255, 255};
+    p->white = std::make_unique<gpu::Image>(ctx, gpu::ImageDesc{"white", VK_FORMAT_R8G8B8A8_UNORM, 1, 1,
+                                                                VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT});
+    gpu::upload_image(ctx, *p->white, white, 4);
+    const uint16_t zero[4] = {0, 0, 0, 0};
+    p->black = std::make_unique<gpu::Image>(ctx, gpu::ImageDesc{"black", kColorFormat, 1, 1,
+                                                                VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT});
+    gpu::upload_image(ctx, *p->black, zero, 8);
+    const float one = 1.0f;
+    p->depth_one = std::make_unique<gpu::Image>(ctx, gpu::ImageDesc{"depth-one", kDepthFormat, 1, 1,
+                                                                    VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT});
+    gpu::upload_image(ctx, *p->depth_one, &one, 4);
+    p->frame_uniforms = gpu::Buffer(ctx, sizeof(FrameBlock), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
+    p->taps = gpu::Buffer(ctx, kTapBlockStride * kMaxTapBlocks, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
+    pipelines_ = std::move(p);
+
+    // Meshes and textures to the GPU.
+    for (const auto& o : scene_.objects) {
+        auto g = std::make_unique<GpuObject>();
+        const auto& m = o.mesh;
+        const size_t vbytes = m.vertices.size() * sizeof(Vertex), ibytes = m.indices.size() * sizeof(uint32_t);
+        g->vertices = gpu::Buffer(ctx, vbytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, true);
+        g->vertices.write(m.vertices.data(), vbytes);
+        g->indices = gpu::Buffer(ctx, ibytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, true);
+        g->indices.write(m.indices.data(), ibytes);
+        g->index_count = uint32_t(m.indices.size());
+        auto upload = [&](const std::optional<Image8>& img, bool srgb) -> std::unique_ptr<gpu::Image> {
+            if (!img) return nullptr;
+            auto out = std::make_unique<gpu::Image>(
+                ctx, gpu::ImageDesc{img->origin, srgb ? VK_FORMAT_R8G8B8A8_SRGB : VK_FORMAT_R8G8B8A8_UNORM,
+                                    uint32_t(img->width), uint32_t(img->height),
+                                    VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT});
+            gpu::upload_image(ctx, *out, img->rgba.data(), img->rgba.size());
+            return out;
+        };
+        g->albedo = upload(o.material.albedo_texture, true);
+        g->normal = upload(o.material.normal_texture, false);
+        g->specular = upload(o.material.specular_texture, false);
+        g->uniforms = gpu::Buffer(ctx, sizeof(ObjectBlock), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
+        objects_.push_back(std::move(g));
+    }
+}
+
+Renderer::~Renderer() {
+    if (ctx_.device()) vkDeviceWaitIdle(ctx_.device());
+}
+
+FramePlan Renderer::plan(const RenderOptions& options) const {
+    return make_frame_plan(scene_, stats_, options, PlanState{stretch_ready_});
+}
+
+gpu::Image& Renderer::ensure_image(const std::string& name, VkFormat format, uint32_t w, uint32_t h) {
+    auto it = images_.find(name);
+    if (it != images_.end() && it->second.desc().format == format && it->second.desc().width == w &&
+        it->second.desc().height == h)
+        return it->second;
+    if (it != images_.end()) {
+        vkDeviceWaitIdle(ctx_.device());
+        images_.erase(it);
+    }
+    const bool depth = format == kDepthFormat;
+    VkImageUsageFlags usage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
+                              (depth ? VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT : VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT);
+    return images_.emplace(name, gpu::Image(ctx_, gpu::ImageDesc{name, format, w, h, usage})).first->second;
+}
+
+gpu::Image& Renderer::image(const std::string& name) {
+    auto it = images_.find(name);
+    if (it == images_.end()) throw gpu::VulkanError("no image named '" + name + "' in this frame", VK_ERROR_UNKNOWN);
+    return it->second;
+}
+
+std::vector<std::string> Renderer::resource_names() const {
+    std::vector<std::string> n;
+    for (const auto& [k, v] : images_) n.push_back(k);
+    return n;
+}
+
+VkPipeline Renderer::pipeline_for(const std::string& key, const std::function<gpu::GraphicsPipelineDesc()>& make) {
+    auto it = pipelines_->cache.find(key);
+    if (it != pipelines_->cache.end()) return it->second;
+    return pipelines_->cache.emplace(key, gpu::make_graphics_pipeline(ctx_, make())).first->second;
+}
+
+void Renderer::update_uniforms(const FramePlan& plan) {
+    const RenderOptions& o = plan.options;
+    const Camera& cam = scene_.camera;
+    const SceneBounds b = scene_bounds(stats_);
+    const float dist = glm::length(b.center - cam.position);
+    const float far = cam.far_plane > 0 ? cam.far_plane : dist + 2.0f * b.radius;
+    const float near = cam.near_plane > 0 ? cam.near_plane : std::max(far * 1e-4f, dist - 2.0f * b.radius);
+    const float aspect = float(o.width) / float(o.height);
+    glm::mat4 proj = cam.orthographic ? glm::ortho(-0.5f * cam.ortho_height * aspect, 0.5f * cam.ortho_height * aspect,
+                                                   -0.5f * cam.ortho_height, 0.5f * cam.ortho_height, near, far)
+                                      : glm::perspective(glm::radians(cam.fov_y_deg), aspect, near, far);
+    proj[1][1] *= -1.0f;  // Vulkan's framebuffer y points down
+    FrameBlock f{};
+    f.view_proj = proj * glm::lookAt(cam.position, cam.target, cam.up);
+    f.camera_position = glm::vec4(cam.position, 1);
+    f.ambient = glm::vec4(scene_.ambient, 0);
+    f.counts = glm::ivec4(int(scene_.lights.size()), 0, 0, 0);
+    for (int l = 0; l < int(scene_.lights.size()); ++l) {
+        const Light& light = scene_.lights[l];
+        LightData& d = f.lights[l];
+        d.color = glm::vec4(light.color * light.intensity, float(int(light.type)));
+        int slot = -1;
+        for (int s = 0; s < int(plan.shadowed_lights.size()); ++s)
+            if (plan.shadowed_lights[s] == l) slot = s;
+        d.position = glm::vec4(light.position, float(slot));
+        d.direction = glm::vec4(glm::normalize(light.direction), std::cos(glm::radians(light.outer_cone_deg)));
+        d.params = glm::vec4(std::cos(glm::radians(light.inner_cone_deg)), 0, 0, 0);
+        if (slot >= 0) {
+            auto [m, texel] = light_matrix(light, b, l);
+            d.shadow_matrix = m;
+            d.params.y = 1.5f * texel;  // normal offset against shadow acne
+        }
+    }
+    pipelines_->frame_uniforms.write(&f, sizeof(f));
+
+    for (int oi = 0; oi < int(scene_.objects.size()); ++oi) {
+        const Object& obj = scene_.objects[oi];
+        const Material& m = obj.material;
+        const ObjectPlan& op = plan.objects[oi];
+        ObjectBlock ob{};
+        ob.model = obj.model;
+        ob.normal_matrix = glm::mat4(glm::transpose(glm::inverse(glm::mat3(obj.model))));
+        ob.albedo = glm::vec4(m.albedo, op.texture_space || m.profile ? m.pre_scatter_mix : 0.0f);
+        ob.material = glm::vec4(m.roughness, m.specular_intensity, m.eta,
+                                float(sss::diffuse_fresnel_reflectance_exact(m.eta)));
+        ob.misc = glm::vec4(1.0f / obj.world_units_per_mm, 0, 0, 0);
+        ob.unblurred_weight = rgb4(op.texture_space ? op.unblurred_weight : op.total_reflectance);
+        for (int k = 0; k < int(op.levels.size()); ++k) ob.level_weight[k] = rgb4(op.levels[k].weight);
+        objects_[oi]->uniforms.write(&ob, sizeof(ob));
+    }
+}
+
+VkDescriptorSet Renderer::object_set(const FramePlan& plan, int oi, bool with_levels) {
+    auto& P = *pipelines_;
+    VkDescriptorSet set = gpu::allocate_descriptor_set(ctx_, P.pool, P.mesh_set);
+    const GpuObject& g = *objects_[oi];
+    gpu::write_uniform_buffer(ctx_, set, 0, P.frame_uniforms.get(), sizeof(FrameBlock));
+    gpu::write_uniform_buffer(ctx_, set, 1, g.uniforms.get(), sizeof(ObjectBlock));
+    gpu::write_image(ctx_, set, 2, 0, (g.albedo ? g.albedo : P.white)->view(), P.linear_repeat);
+    gpu::write_image(ctx_, set, 3, 0, (g.normal ? g.normal : P.white)->view(), P.linear_repeat);
+    gpu::write_image(ctx_, set, 4, 0, (g.specular ? g.specular : P.white)->view(), P.linear_repeat);
+    for (int s = 0; s < kMaxLights; ++s) {
+        VkImageView v = s < int(plan.shadowed_lights.size()) ? image(shadow_map_name(s)).view() : P.depth_one->view();
+        gpu::write_image(ctx_, set, 5, s, v, P.shadow_compare);
+    }
+    const ObjectPlan& op = plan.objects[oi];
+    const Object& obj = scene_.objects[oi];
+    const bool levels = with_levels && op.texture_space;
+    gpu::write_image(ctx_, set, 6, 0, levels ? image(irradiance_name(obj)).view() : P.black->view(), P.linear_border);
+    for (int k = 0; k < kMaxLevels; ++k) {
+        VkImageView v = levels && k < int(op.levels.size()) ? image(level_name(obj, k)).view() : P.black->view();
+        gpu::write_image(ctx_, set, 7, k, v, P.linear_border);
+    }
+    return set;
+}
+
+VkDescriptorSet Renderer::post_set(VkImageView source, VkSampler source_sampler, VkImageView stretch, uint32_t tap_block) {
+    auto& P = *pipelines_;
+    VkDescriptorSet set = gpu::allocate_descriptor_set(ctx_, P.pool, P.post_set);
+    gpu::write_image(ctx_, set, 0, 0, source, source_sampler);
+    gpu::write_image(ctx_, set, 1, 0, stretch ? stretch : P.black->view(), P.linear_clamp);
+    VkDescriptorBufferInfo info{P.taps.get(), VkDeviceSize(tap_block) * kTapBlockStride, sizeof(TapBlock)};
+    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    w.dstSet = set;
+    w.dstBinding = 2;
+    w.descriptorCount = 1;
+    w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    w.pBufferInfo = &info;
+    vkUpdateDescriptorSets(ctx_.device(), 1, &w, 0, nullptr);
+    return set;
+}
+
+void Renderer::record(VkCommandBuffer cmd, const FramePlan& plan) {
+    VK_CHECK(vkResetDescriptorPool(ctx_.device(), pipelines_->pool, 0));
+    update_uniforms(plan);
+    // Create every image the plan writes, at the size the pass runs.
+    for (const auto& pass : plan.passes)
+        for (const auto& w : pass.writes) {
+            VkFormat f = w == "ldr" ? kLdrFormat : (w == "depth" || w.rfind("shadow-map", 0) == 0) ? kDepthFormat : kColorFormat;
+            ensure_image(w, f, pass.width, pass.height);
+        }
+    timer_.begin_frame(cmd);
+    uint32_t tap_block = 0;
+    for (const auto& pass : plan.passes) {
+        // Barriers from the declared reads and writes.
+        for (const auto& r : pass.reads)
+            image(r).transition(cmd, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+                                VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
+        for (const auto& w : pass.writes) {
+            gpu::Image& img = image(w);
+            if (img.is_depth())
+                img.transition(cmd, VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
+                               VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT,
+                               VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
+            else
+                img.transition(cmd, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                               VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
+        }
+        timer_.begin(cmd, pass.name);
+        record_pass(cmd, plan, pass, tap_block);
+        timer_.end(cmd);
+    }
+}
+
+void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const PlannedPass& pass, uint32_t& tap_block) {
+    auto& P = *pipelines_;
+    const VkClearColorValue transparent{{0, 0, 0, 0}};
+    auto mesh_spec = [&](int oi, bool texture_space, int level_count) {
+        const Material& m = scene_.objects[oi].material;
+        gpu::SpecializationConstants sc;
+        sc.set(0, m.albedo_texture ? 1 : 0);
+        sc.set(1, m.normal_texture ? 1 : 0);
+        sc.set(2, m.specular_texture ? 1 : 0);
+        sc.set(3, int(plan.shadowed_lights.size()));
+        sc.set(4, texture_space ? 1 : 0);
+        sc.set(5, level_count);
+        sc.set(6, plan.options.specular && m.specular_intensity > 0 ? 1 : 0);
+        return sc;
+    };
+    auto spec_key = [](const gpu::SpecializationConstants& sc) {
+        std::string k;
+        for (int v : sc.values) k += "," + std::to_string(v);
+        return k;
+    };
+    auto draw_object = [&](int oi) {
+        const GpuObject& g = *objects_[oi];
+        VkDeviceSize offset = 0;
+        VkBuffer vb = g.vertices.get();
+        vkCmdBindVertexBuffers(cmd, 0, 1, &vb, &offset);
+        vkCmdBindIndexBuffer(cmd, g.indices.get(), 0, VK_INDEX_TYPE_UINT32);
+        vkCmdDrawIndexed(cmd, g.index_count, 1, 0, 0, 0);
+    };
+    auto mesh_desc = [&](std::span<const uint32_t> vs, std::span<const uint32_t> fs, gpu::SpecializationConstants sc,
+                         VkFormat color, bool depth) {
+        gpu::GraphicsPipelineDesc d;
+        d.vertex_spirv = vs;
+        d.fragment_spirv = fs;
+        d.specialization = std::move(sc);
+        d.layout = P.mesh_layout;
+        d.vertex_bindings = mesh_bindings();
+        d.vertex_attributes = mesh_attributes();
+        d.color_formats = {color};
+        if (depth) {
+            d.depth_format = kDepthFormat;
+            d.depth_test = true;
+            d.cull = VK_CULL_MODE_BACK_BIT;
+        }
+        return d;
+    };
+    auto post_desc = [&](std::span<const uint32_t> fs, VkFormat color) {
+        gpu::GraphicsPipelineDesc d;
+        d.vertex_spirv = spv(fullscreen_vert_spv);
+        d.fragment_spirv = fs;
+        d.layout = P.post_layout;
+        d.color_formats = {color};
+        return d;
+    };
+    auto draw_post = [&](VkPipeline pipe, VkDescriptorSet set, const PostPush& push) {
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, P.post_layout, 0, 1, &set, 0, nullptr);
+        vkCmdPushConstants(cmd, P.post_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push), &push);
+        vkCmdDraw(cmd, 3, 1, 0, 0);
+    };
+
+    switch (pass.kind) {
+        case PassKind::Shadow: {
+            gpu::Image& depth = image(pass.writes[0]);
+            const auto [light_clip, texel] = light_matrix(scene_.lights[pass.light], scene_bounds(stats_), pass.light);
+            (void)texel;
+            VkPipeline pipe = pipeline_for("shadow", [&] {
+                gpu::GraphicsPipelineDesc d;
+                d.vertex_spirv = spv(shadow_vert_spv);
+                d.layout = P.shadow_layout;
+                d.vertex_bindings = mesh_bindings();
+                d.vertex_attributes = {mesh_attributes()[0]};
+                d.depth_format = kDepthFormat;
+                d.depth_test = true;
+                d.depth_bias = true;
+                return d;
+            });
+            begin_rendering(cmd, nullptr, &depth, {});
+            vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
+            for (int oi = 0; oi < int(scene_.objects.size()); ++oi) {
+                const glm::mat4 m = light_clip * scene_.objects[oi].model;
+                vkCmdPushConstants(cmd, P.shadow_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                                   sizeof(m), &m);
+                draw_object(oi);
+            }
+            vkCmdEndRendering(cmd);
+            break;
+        }
+        case PassKind::Stretch:
+        case PassKind::Irradiance: {
+            const int oi = pass.object;
+            gpu::Image& target = image(pass.writes[0]);
+            const bool irr = pass.kind == PassKind::Irradiance;
+            auto sc = mesh_spec(oi, false, 0);
+            VkPipeline pipe = pipeline_for(std::string(irr ? "irradiance" : "stretch") + spec_key(sc), [&] {
+                return mesh_desc(spv(mesh_uv_vert_spv), irr ? spv(irradiance_frag_spv) : spv(stretch_frag_spv), sc,
+                                 kColorFormat, false);
+            });
+            VkDescriptorSet set = object_set(plan, oi, false);
+            begin_rendering(cmd, &target, nullptr, transparent);
+            vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
+            vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, P.mesh_layout, 0, 1, &set, 0, nullptr);
+            const glm::vec4 push(float(pass.width), float(pass.height), 0, 0);
+            vkCmdPushConstants(cmd, P.mesh_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                               sizeof(push), &push);
+            draw_object(oi);
+            vkCmdEndRendering(cmd);
+            if (!irr && scene_.objects[oi].is_static) stretch_ready_pending_.push_back(oi);
+            break;
+        }
+        case PassKind::StretchDilate:
+        case PassKind::BlurU:
+        case PassKind::BlurV:
+        case PassKind::FloorCopy: {
+            const int oi = pass.object;
+            const ObjectStats& st = stats_[oi];
+            gpu::Image& target = image(pass.writes[0]);
+            PostPush push{};
+            push.target_size = glm::vec2(float(pass.width), float(pass.height));
+            push.constant_stretch = glm::vec2(float(st.mm_per_uv_u), float(st.mm_per_uv_v));
+            VkPipeline pipe;
+            VkDescriptorSet set;
+            if (pass.kind == PassKind::StretchDilate) {
+                pipe = pipeline_for("dilate", [&] { return post_desc(spv(dilate_frag_spv), kColorFormat); });
+                set = post_set(image(pass.reads[0]).view(), P.nearest_clamp, VK_NULL_HANDLE, 0);
+            } else if (pass.kind == PassKind::FloorCopy) {
+                pipe = pipeline_for("floor", [&] { return post_desc(spv(floor_copy_frag_spv), kColorFormat); });
+                set = post_set(image(pass.reads[0]).view(), P.nearest_clamp, VK_NULL_HANDLE, 0);
+            } else {
+                if (tap_block >= kMaxTapBlocks) throw gpu::VulkanError("too many blur passes in one frame", VK_ERROR_TOO_MANY_OBJECTS);
+                TapBlock tb{};
+                for (size_t i = 0; i < pass.taps.size() && i < size_t(kMaxTaps); ++i)
+                    tb.taps[i] = glm::vec4(pass.taps[i].offset_mm, pass.taps[i].weight, 0, 0);
+                P.taps.write(&tb, sizeof(tb), VkDeviceSize(tap_block) * kTapBlockStride);
+                push.direction = pass.kind == PassKind::BlurU ? glm::vec2(1, 0) : glm::vec2(0, 1);
+                push.tap_count = int(std::min(pass.taps.size(), size_t(kMaxTaps)));
+                push.use_stretch_map = plan.options.stretch_correction ? 1 : 0;
+                if (!plan.options.stretch_correction)  // one isotropic scale for the whole atlas
+                    push.constant_stretch = glm::vec2(float(std::sqrt(st.mm_per_uv_u * st.mm_per_uv_v)));
+                pipe = pipeline_for("blur", [&] { return post_desc(spv(blur_frag_spv), kColorFormat); });
+                set = post_set(image(pass.reads[0]).view(), P.linear_border, image(pass.reads[1]).view(), tap_block);
+                ++tap_block;
+            }
+            begin_rendering(cmd, &target, nullptr, transparent);
+            draw_post(pipe, set, push);
+            vkCmdEndRendering(cmd);
+            break;
+        }
+        case PassKind::Final: {
+            gpu::Image& hdr = image("hdr");
+            gpu::Image& depth = image("depth");
+            const glm::vec3 bg = scene_.background;
+            begin_rendering(cmd, &hdr, &depth, {{bg.r, bg.g, bg.b, 1.0f}});
+            for (int oi = 0; oi < int(scene_.objects.size()); ++oi) {
+                const ObjectPlan& op = plan.objects[oi];
+                auto sc = mesh_spec(oi, op.texture_space, int(op.levels.size()));
+                VkPipeline pipe = pipeline_for("final" + spec_key(sc), [&] {
+                    return mesh_desc(spv(mesh_camera_vert_spv), spv(final_frag_spv), sc, kColorFormat, true);
+                });
+                VkDescriptorSet set = object_set(plan, oi, true);
+                vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
+                vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, P.mesh_layout, 0, 1, &set, 0, nullptr);
+                draw_object(oi);
+            }
+            vkCmdEndRendering(cmd);
+            break;
+        }
+        case PassKind::Tonemap: {
+            gpu::Image& ldr = image("ldr");
+            VkPipeline pipe = pipeline_for("tonemap", [&] { return post_desc(spv(tonemap_frag_spv), kLdrFormat); });
+            VkDescriptorSet set = post_set(image("hdr").view(), P.nearest_clamp, VK_NULL_HANDLE, 0);
+            PostPush push{};
+            push.target_size = glm::vec2(float(pass.width), float(pass.height));
+            push.exposure = plan.options.exposure;
+            begin_rendering(cmd, &ldr, nullptr, transparent);
+            draw_post(pipe, set, push);
+            vkCmdEndRendering(cmd);
+            break;
+        }
+    }
+}
+
+FrameResult Renderer::finish_frame(const FramePlan&) {
+    for (int oi : stretch_ready_pending_) stretch_ready_[oi] = true;
+    stretch_ready_pending_.clear();
+    FrameResult r;
+    for (auto& [name, ms] : timer_.results()) r.timings.push_back({name, ms});
+    r.frame_ms = timer_.frame_ms();
+    return r;
+}
+
+FrameResult Renderer::render(const FramePlan& plan) {
+    ctx_.submit_and_wait([&](VkCommandBuffer cmd) { record(cmd, plan); });
+    return finish_frame(plan);
+}
+
+ImageRgba32f Renderer::read_resource(const std::string& name) {
+    gpu::Image& img = image(name);
+    const VkFormat f = img.desc().format;
+    const auto bytes = gpu::read_image(ctx_, img, gpu::bytes_per_pixel(f));
+    ImageRgba32f out;
+    out.width = int(img.desc().width);
+    out.height = int(img.desc().height);
+    const size_t n = size_t(out.width) * out.height;
+    out.rgba.resize(n * 4);
+    if (f == kColorFormat) {
+        const uint16_t* h = reinterpret_cast<const uint16_t*>(bytes.data());
+        for (size_t i = 0; i < n * 4; ++i) out.rgba[i] = glm::unpackHalf1x16(h[i]);
+    } else if (f == kDepthFormat) {
+        const float* d = reinterpret_cast<const float*>(bytes.data());
+        for (size_t i = 0; i < n; ++i) out.rgba[4 * i] = out.rgba[4 * i + 1] = out.rgba[4 * i + 2] = d[i], out.rgba[4 * i + 3] = 1;
+    } else {
+        for (size_t i = 0; i < n * 4; ++i) out.rgba[i] = bytes[i] / 255.0f;
+    }
+    return out;
+}
+
+ImageRgba8 Renderer::read_ldr() {
+    gpu::Image& img = image("ldr");
+    ImageRgba8 out;
+    out.width = int(img.desc().width);
+    out.height = int(img.desc().height);
+    out.rgba = gpu::read_image(ctx_, img, 4);
+    return out;
+}
+
+}  // namespace render

@@ -1,0 +1,78 @@
+// The renderer: executes a FramePlan. It owns the GPU copies of the scene, the images the plan
+// names, the pipelines, and the per-pass timer. Passes are wired in one place (record()), each
+// barrier derived from the reads and writes the plan declares.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "gpu/context.h"
+#include "gpu/pipeline.h"
+#include "gpu/resources.h"
+#include "gpu/timer.h"
+#include "render/frame_plan.h"
+#include "render/image_io.h"
+#include "render/scene.h"
+
+namespace render {
+
+struct PassTiming {
+    std::string name;
+    double ms = 0;
+};
+
+struct FrameResult {
+    std::vector<PassTiming> timings;  // GPU time per pass, in plan order
+    double frame_ms = 0;              // first pass start to last pass end
+};
+
+class Renderer {
+public:
+    Renderer(gpu::Context& ctx, const Scene& scene);
+    ~Renderer();
+    Renderer(const Renderer&) = delete;
+    Renderer& operator=(const Renderer&) = delete;
+
+    FramePlan plan(const RenderOptions& options) const;
+    // Records, submits and waits for one frame of the plan.
+    FrameResult render(const FramePlan& plan);
+    // Records the plan into `cmd` (the viewer submits and presents itself). Call
+    // finish_frame(plan) once the command buffer has completed.
+    void record(VkCommandBuffer cmd, const FramePlan& plan);
+    FrameResult finish_frame(const FramePlan& plan);
+
+    ImageRgba32f read_hdr() { return read_resource("hdr"); }
+    ImageRgba8 read_ldr();
+    // Any image the last frame wrote or kept (names as in the plan), converted to float RGBA.
+    ImageRgba32f read_resource(const std::string& name);
+    std::vector<std::string> resource_names() const;
+    gpu::Image& image(const std::string& name);
+
+    const std::vector<ObjectStats>& stats() const { return stats_; }
+    const Scene& scene() const { return scene_; }
+
+private:
+    struct GpuObject;
+    struct Pipelines;
+
+    gpu::Image& ensure_image(const std::string& name, VkFormat format, uint32_t w, uint32_t h);
+    void update_uniforms(const FramePlan& plan);
+    void record_pass(VkCommandBuffer cmd, const FramePlan& plan, const PlannedPass& pass, uint32_t& tap_block);
+    VkPipeline pipeline_for(const std::string& key, const std::function<gpu::GraphicsPipelineDesc()>& make);
+    VkDescriptorSet object_set(const FramePlan& plan, int object, bool with_levels);
+    VkDescriptorSet post_set(VkImageView source, VkSampler source_sampler, VkImageView stretch, uint32_t tap_block);
+
+    gpu::Context& ctx_;
+    Scene scene_;
+    std::vector<ObjectStats> stats_;
+    std::vector<bool> stretch_ready_;
+    std::vector<int> stretch_ready_pending_;  // stretch maps recorded this frame
+    std::vector<std::unique_ptr<GpuObject>> objects_;
+    std::map<std::string, gpu::Image> images_;
+    std::unique_ptr<Pipelines> pipelines_;
+    gpu::TimestampTimer timer_;
+};
+
+}  // namespace render

@@ -1,0 +1,261 @@
+#include "sss/model.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sss/media.h"
+
+namespace sss {
+
+ModelKind parse_model_kind(const std::string& n) {
+    if (n == "dipole") return ModelKind::Dipole;
+    if (n == "burley") return ModelKind::Burley;
+    if (n == "multipole") return ModelKind::Multipole;
+    if (n == "mc") return ModelKind::MonteCarlo;
+    throw Error("model: unknown model '" + n + "' (dipole, burley, multipole, mc)");
+}
+
+std::string model_name(ModelKind k) {
+    switch (k) {
+        case ModelKind::Dipole: return "dipole";
+        case ModelKind::Burley: return "burley";
+        case ModelKind::Multipole: return "multipole";
+        case ModelKind::MonteCarlo: return "mc";
+        case ModelKind::Layered: return "multipole-layers";
+        case ModelKind::Gaussians: return "gaussians";
+    }
+    return "?";
+}
+
+void MaterialSpec::validate() const {
+    if (model == ModelKind::Gaussians) {
+        if (gaussians.gaussians.empty()) throw Error("gaussians: empty target");
+        return;
+    }
+    if (model == ModelKind::Layered || (model == ModelKind::MonteCarlo && !stack.layers.empty())) {
+        stack.validate();
+        return;
+    }
+    check_coefficients(sigma_s_prime, "sigma-s-prime");
+    check_coefficients(sigma_a, "sigma-a");
+    for (int c = 0; c < 3; ++c)
+        if (!(sigma_s_prime[c] + sigma_a[c] > 0))
+            throw Error("sigma-s-prime: sigma_s' + sigma_a must be positive (channel " + std::to_string(c) + ")");
+    if (!std::isfinite(eta) || eta <= 0) throw Error("eta: must be finite and positive");
+    if (std::isnan(thickness_mm) || thickness_mm <= 0) throw Error("thickness: must be positive");
+    for (int c = 0; c < 3; ++c) validate_optical(sigma_s_prime[c], sigma_a[c], eta, "");
+}
+
+namespace {
+
+// Length scales (mm) bracketing the profile, over the three channels.
+void scales(const MaterialSpec& m, double& lo, double& hi) {
+    lo = kInfinity;
+    hi = 0;
+    if (m.model == ModelKind::Gaussians) {
+        for (const auto& g : m.gaussians.gaussians) {
+            lo = std::min(lo, std::sqrt(g.variance_mm2));
+            hi = std::max(hi, 8.0 * std::sqrt(g.variance_mm2));
+        }
+        return;
+    }
+    if (m.model == ModelKind::Layered || (m.model == ModelKind::MonteCarlo && !m.stack.layers.empty())) {
+        for (int c = 0; c < 3; ++c) {
+            double depth = 0;
+            for (const auto& L : m.stack.layers) {
+                const double st = L.sigma_s_prime[c] + L.sigma_a[c];
+                lo = std::min(lo, std::min(1.0 / st, L.thickness_mm));
+                const double str = std::sqrt(3.0 * L.sigma_a[c] * st);
+                const double reach = str > 0 ? 30.0 / str : 1e4 / st;
+                hi = std::max(hi, std::min(reach, 1e4 / st) + (L.thickness_mm < kInfinity ? depth : 0));
+                if (L.thickness_mm < kInfinity) depth += L.thickness_mm;
+            }
+        }
+        hi = std::max(hi, 10 * lo);
+        return;
+    }
+    for (int c = 0; c < 3; ++c) {
+        const Dipole d(m.sigma_s_prime[c], m.sigma_a[c], m.eta);
+        lo = std::min(lo, m.model == ModelKind::Burley ? Burley(m.sigma_s_prime[c], m.sigma_a[c]).d : d.z_r);
+        if (m.model == ModelKind::Multipole && m.thickness_mm < kInfinity) lo = std::min(lo, m.thickness_mm);
+        hi = std::max(hi, d.length_scale_max());
+    }
+}
+
+}  // namespace
+
+std::vector<Rgb> evaluate_model(const MaterialSpec& m, const std::vector<double>& radii) {
+    m.validate();
+    std::vector<Rgb> out(radii.size(), Rgb{0, 0, 0});
+    switch (m.model) {
+        case ModelKind::Dipole:
+            for (int c = 0; c < 3; ++c) {
+                const Dipole d(m.sigma_s_prime[c], m.sigma_a[c], m.eta);
+                for (size_t i = 0; i < radii.size(); ++i) out[i][c] = d.R(radii[i]);
+            }
+            break;
+        case ModelKind::Burley:
+            for (int c = 0; c < 3; ++c) {
+                const Burley b(m.sigma_s_prime[c], m.sigma_a[c]);
+                for (size_t i = 0; i < radii.size(); ++i) out[i][c] = b.R(radii[i]);
+            }
+            break;
+        case ModelKind::Multipole:
+            for (int c = 0; c < 3; ++c) {
+                const Slab s(m.sigma_s_prime[c], m.sigma_a[c], m.thickness_mm, m.eta, m.eta);
+                for (size_t i = 0; i < radii.size(); ++i) out[i][c] = s.R(radii[i]);
+            }
+            break;
+        case ModelKind::Layered:
+            for (int c = 0; c < 3; ++c) {
+                const auto v = stack_R(m.stack, c, radii);
+                for (size_t i = 0; i < radii.size(); ++i) out[i][c] = v[i];
+            }
+            break;
+        case ModelKind::Gaussians:
+            for (size_t i = 0; i < radii.size(); ++i) out[i] = m.gaussians.evaluate(radii[i]);
+            break;
+        case ModelKind::MonteCarlo: {
+            // Piecewise-constant histogram lookup.
+            const auto mc = run_material_mc(m);
+            for (int c = 0; c < 3; ++c)
+                for (size_t i = 0; i < radii.size(); ++i) {
+                    const auto& e = mc[c].edges;
+                    const auto it = std::upper_bound(e.begin(), e.end(), radii[i]);
+                    const size_t b = size_t(it - e.begin());
+                    out[i][c] = (b >= 1 && b < e.size()) ? mc[c].profile[b - 1] : 0.0;
+                }
+            break;
+        }
+    }
+    return out;
+}
+
+Rgb model_total_reflectance(const MaterialSpec& m) {
+    m.validate();
+    Rgb t{0, 0, 0};
+    switch (m.model) {
+        case ModelKind::Dipole:
+            for (int c = 0; c < 3; ++c) t[c] = Dipole(m.sigma_s_prime[c], m.sigma_a[c], m.eta).total();
+            break;
+        case ModelKind::Burley:
+            for (int c = 0; c < 3; ++c) t[c] = Burley(m.sigma_s_prime[c], m.sigma_a[c]).total();
+            break;
+        case ModelKind::Multipole:
+            for (int c = 0; c < 3; ++c) t[c] = Slab(m.sigma_s_prime[c], m.sigma_a[c], m.thickness_mm, m.eta, m.eta).total_R();
+            break;
+        case ModelKind::Layered: t = stack_total_R(m.stack); break;
+        case ModelKind::Gaussians: t = m.gaussians.weight_sum(); break;
+        case ModelKind::MonteCarlo: {
+            const auto mc = run_material_mc(m);
+            for (int c = 0; c < 3; ++c) t[c] = mc[c].total_reflectance;
+            break;
+        }
+    }
+    return t;
+}
+
+std::array<McResult, 3> run_material_mc(const MaterialSpec& m) {
+    std::array<McOptions, 3> opts;
+    double r_min = kInfinity, r_max = 0;
+    for (int c = 0; c < 3; ++c) {
+        McOptions& o = opts[c];
+        if (!m.stack.layers.empty()) {
+            m.stack.validate();
+            o.eta = m.stack.layers[0].eta;
+            for (size_t j = 0; j < m.stack.layers.size(); ++j) {
+                const auto& L = m.stack.layers[j];
+                if (L.eta != o.eta)
+                    throw Error(m.stack.origin + ": layers[" + std::to_string(j) +
+                                "].eta: the Monte Carlo tracer needs index-matched layers (same eta)");
+                o.layers.push_back({L.sigma_s_prime[c], L.sigma_a[c], 0.0, L.thickness_mm});
+            }
+        } else {
+            o = half_space(m.sigma_s_prime[c], m.sigma_a[c], 0.0, m.eta);
+            if (m.thickness_mm < kInfinity) o.layers[0].thickness_mm = m.thickness_mm;
+        }
+        o.samples = m.mc_samples;
+        o.seed = m.mc_seed + 7919ull * c;
+        o.bins = m.mc_bins;
+        // One set of radial bins for the three channels: 0.01 mfp of the top layer up to
+        // 12/sigma_tr (+10 mfp) of the least absorbing layer, over all channels.
+        const double mfp = 1.0 / (o.layers[0].sigma_s + o.layers[0].sigma_a);
+        double s_tr = kInfinity;
+        for (const auto& L : o.layers) s_tr = std::min(s_tr, std::sqrt(3.0 * L.sigma_a * (L.sigma_s + L.sigma_a)));
+        r_min = std::min(r_min, 0.01 * mfp);
+        r_max = std::max(r_max, s_tr > 0 ? std::min(12.0 / s_tr + 10.0 * mfp, 1e4 * mfp) : 1e3 * mfp);
+    }
+    std::array<McResult, 3> out;
+    for (int c = 0; c < 3; ++c) {
+        opts[c].r_min_mm = r_min;
+        opts[c].r_max_mm = r_max;
+        out[c] = run_monte_carlo(opts[c]);
+    }
+    return out;
+}
+
+RadialSamples sample_model(const MaterialSpec& m) {
+    m.validate();
+    RadialSamples s;
+    if (m.model == ModelKind::MonteCarlo) {
+        // Common bins for all channels: use the widest automatic range of the three channels.
+        const auto mc = run_material_mc(m);
+        const auto& e = mc[0].edges;
+        for (size_t b = 0; b + 1 < e.size(); ++b) {
+            const double a = e[b], bb = e[b + 1];
+            s.bin_lo.push_back(a);
+            s.bin_hi.push_back(bb);
+            s.r.push_back(std::sqrt(0.5 * (a * a + bb * bb)));
+            s.metric.push_back(0.5 * (bb * bb - a * a));  // int_a^b r dr
+            for (int c = 0; c < 3; ++c) {
+                const double v = mc[c].profile[b], se = mc[c].profile_error[b];
+                s.value[c].push_back(v);
+                // chi-square weight; empty bins (se = 0) get the weight of a one-photon bin
+                s.fit_weight[c].push_back(se > 0 ? 1.0 / (se * se) : 0.0);
+            }
+        }
+        for (int c = 0; c < 3; ++c) s.total_reflectance[c] = mc[c].total_reflectance;
+        s.variance_min = std::pow(0.5 * e[1], 2);
+        s.variance_max = std::pow(e.back() / 2.0, 2);
+        return s;
+    }
+    double lo, hi;
+    scales(m, lo, hi);
+    std::vector<double> r, w;
+    const double r_lo = 1e-3 * lo;
+    log_quadrature(r_lo, hi, m.model == ModelKind::Layered ? 3 : 4, r, w);
+    const auto vals = evaluate_model(m, r);
+    // Trim tails where the metric density r^2 R^2 (log-r measure) is negligible in every channel.
+    Rgb peak{0, 0, 0};
+    for (size_t i = 0; i < r.size(); ++i)
+        for (int c = 0; c < 3; ++c) peak[c] = std::max(peak[c], r[i] * r[i] * vals[i][c] * vals[i][c]);
+    size_t first = r.size(), last = 0;
+    for (size_t i = 0; i < r.size(); ++i) {
+        bool keep = false;
+        for (int c = 0; c < 3; ++c)
+            if (peak[c] > 0 && r[i] * r[i] * vals[i][c] * vals[i][c] > 1e-16 * peak[c]) keep = true;
+        if (keep) {
+            first = std::min(first, i);
+            last = std::max(last, i);
+        }
+    }
+    if (first > last) {  // all-zero profile
+        first = 0;
+        last = r.size() - 1;
+    }
+    for (size_t i = first; i <= last; ++i) {
+        s.r.push_back(r[i]);
+        s.metric.push_back(w[i] * r[i]);  // int r f dr
+        for (int c = 0; c < 3; ++c) {
+            s.value[c].push_back(vals[i][c]);
+            s.fit_weight[c].push_back(w[i] * r[i]);
+        }
+    }
+    s.total_reflectance = model_total_reflectance(m);
+    s.variance_min = std::pow(std::max(s.r.front(), r_lo), 2);
+    s.variance_max = std::pow(s.r.back() / 2.0, 2);
+    if (!(s.variance_max > s.variance_min)) s.variance_max = 4 * s.variance_min;
+    return s;
+}
+
+}  // namespace sss

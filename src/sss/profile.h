@@ -1,0 +1,55 @@
+// Diffusion profile as a sum of 2-D Gaussians, and its JSON form ("schema": "sss-profile/1").
+//
+//   R(r) = sum_k w_k,c G(v_k, r),   G(v, r) = exp(-r^2 / (2 v)) / (2 pi v)      [d'Eon & Luebke 2007]
+//
+// G is normalised over the plane, so the total diffuse reflectance of channel c is sum_k w_k,c.
+// Variances are in mm^2, radii in mm. The renderer and the fitting tool share this type.
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace sss {
+
+// One-line, user-facing error ("file: field: problem"). Library code throws, programs print it.
+struct Error : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+using Rgb = std::array<double, 3>;
+
+struct GaussianTerm {
+    double variance_mm2 = 0.0;
+    Rgb weights{0.0, 0.0, 0.0};
+};
+
+struct DiffusionProfile {
+    double eta = 1.4;                          // relative index of refraction of the medium
+    std::vector<GaussianTerm> gaussians;       // sorted by increasing variance
+    std::optional<Rgb> total_reflectance;      // of the model the fit was made to, per channel
+    std::optional<Rgb> fit_error;              // r-weighted relative L2 error e_c per channel
+    nlohmann::json source = nlohmann::json::object();  // provenance: every input of the fit
+
+    // Total diffuse reflectance of the Gaussian sum itself: sum_k w_k,c.
+    Rgb weight_sum() const;
+    // R(r) of the Gaussian sum, per channel, in 1/mm^2.
+    Rgb evaluate(double r_mm) const;
+};
+
+// G(v, r) = exp(-r^2/(2v)) / (2 pi v), v in mm^2, r in mm.
+double gaussian_2d(double variance_mm2, double r_mm);
+
+// Parses and validates; `origin` names the input in error messages (a path, or "embedded:...").
+DiffusionProfile parse_profile_json(std::string_view text, std::string_view origin);
+DiffusionProfile load_profile(const std::filesystem::path& path);
+std::string profile_to_json(const DiffusionProfile& profile);
+void save_profile(const DiffusionProfile& profile, const std::filesystem::path& path);
+
+}  // namespace sss

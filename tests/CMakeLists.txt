@@ -1,0 +1,4 @@
+include(GoogleTest)
+# Each module's tests live in their own folder with their own CMakeLists.txt.
+add_subdirectory(sss)
+add_subdirectory(render)

@@ -1,0 +1,2 @@
+add_subdirectory(sss-fit)
+add_subdirectory(make-assets)

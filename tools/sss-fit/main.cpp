@@ -1,0 +1,493 @@
+// sss-fit: material parameters -> diffusion profiles -> sum-of-Gaussians JSON ("sss-profile/1").
+// Subcommands: fit, profile, mc, report, list. See docs/physics.md for usage and the physics.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <numbers>
+#include <sstream>
+
+#include "sss/diffusion.h"
+#include "sss/fit.h"
+#include "sss/media.h"
+#include "sss/model.h"
+#include "sss/montecarlo.h"
+#include "sss/profile.h"
+
+#ifndef SSS_FIT_PLOT_SCRIPT
+#define SSS_FIT_PLOT_SCRIPT "plot_profile.py"
+#endif
+
+using namespace sss;
+
+namespace {
+
+double parse_number(const std::string& text, const std::string& what) {
+    const char* b = text.c_str();
+    char* e = nullptr;
+    const double v = std::strtod(b, &e);
+    if (e == b || *e != '\0') throw Error(what + ": not a number: '" + text + "'");
+    return v;
+}
+
+std::vector<double> parse_list(const std::string& text, const std::string& what) {
+    std::vector<double> out;
+    std::stringstream ss(text);
+    std::string item;
+    while (std::getline(ss, item, ',')) out.push_back(parse_number(item, what));
+    if (out.empty()) throw Error(what + ": expected comma-separated numbers");
+    return out;
+}
+
+Rgb parse_rgb(const std::string& text, const std::string& what) {
+    const auto v = parse_list(text, what);
+    if (v.size() == 1) return {v[0], v[0], v[0]};
+    if (v.size() != 3) throw Error(what + ": expected 1 or 3 comma-separated numbers (r,g,b)");
+    return {v[0], v[1], v[2]};
+}
+
+nlohmann::json rgb_json(const Rgb& v) { return nlohmann::json::array({v[0], v[1], v[2]}); }
+
+// Material options shared by fit / profile / report.
+struct MaterialArgs {
+    std::string material, mix, sps, sa, ss, g, layers, preset, target;
+    double eta = std::nan("");
+    double concentration = 1.0;
+    std::string model = "dipole";
+    std::string thickness;
+    uint64_t samples = 200000, seed = 1;
+    int bins = 48;
+
+    void add(CLI::App* app, bool with_model = true) {
+        app->add_option("--material", material, "medium name (see `sss-fit list`)");
+        app->add_option("--mix", mix, "volume-fraction mixture NAME:F,NAME:F (fractions sum to 1)");
+        app->add_option("--sigma-s-prime", sps, "reduced scattering r,g,b in 1/mm");
+        app->add_option("--sigma-s", ss, "scattering r,g,b in 1/mm (with --g; similarity gives sigma_s')");
+        app->add_option("--g", g, "HG mean cosine r,g,b (with --sigma-s)");
+        app->add_option("--sigma-a", sa, "absorption r,g,b in 1/mm");
+        app->add_option("--layers", layers, "layer file (JSON) for a multi-layer multipole profile");
+        app->add_option("--preset", preset, "built-in layer stack: skin3");
+        app->add_option("--target-profile", target, "fit a Gaussian-sum profile JSON as the target");
+        app->add_option("--eta", eta, "relative index of refraction (default: the medium's, else 1.3)");
+        app->add_option("--concentration", concentration, "scale all coefficients (dilution), default 1");
+        if (with_model) app->add_option("--model", model, "dipole | burley | multipole | mc");
+        app->add_option("--thickness", thickness, "slab thickness in mm for --model multipole / mc");
+        app->add_option("--samples", samples, "Monte Carlo photons per channel (--model mc)");
+        app->add_option("--seed", seed, "Monte Carlo seed");
+        app->add_option("--bins", bins, "Monte Carlo radial bins");
+    }
+
+    MaterialSpec build(nlohmann::json& source) const {
+        MaterialSpec m;
+        int given = !material.empty() + !mix.empty() + (!sps.empty() || !ss.empty()) + !layers.empty() + !preset.empty() + !target.empty();
+        if (given == 0) throw Error("material: give one of --material, --mix, --sigma-s-prime/--sigma-a, --layers, --preset, --target-profile");
+        if (given > 1) throw Error("material: give only one of --material, --mix, --sigma-s-prime, --layers, --preset, --target-profile");
+        m.model = parse_model_kind(model);
+        source["model"] = model;
+        double default_eta = 1.3;
+        if (!layers.empty() || !preset.empty()) {
+            m.stack = !layers.empty() ? load_layer_file(layers) : (preset == "skin3" ? skin_three_layer_preset() : throw Error("preset: unknown preset '" + preset + "' (skin3)"));
+            if (m.model == ModelKind::Dipole || m.model == ModelKind::Multipole) m.model = ModelKind::Layered;
+            else if (m.model != ModelKind::MonteCarlo) throw Error("model: layer stacks use --model multipole or mc");
+            source["layers"] = layer_stack_to_json(m.stack);
+            if (!layers.empty()) source["layer_file"] = layers;
+            else source["preset"] = preset;
+            source["model"] = m.model == ModelKind::Layered ? "multipole-layers" : "mc-layers";
+            default_eta = m.stack.layers[0].eta;
+        } else if (!target.empty()) {
+            m.model = ModelKind::Gaussians;
+            m.gaussians = load_profile(target);
+            source["target_profile"] = target;
+            source["model"] = "gaussians";
+            default_eta = m.gaussians.eta;
+        } else {
+            Medium med;
+            if (!material.empty()) {
+                med = find_medium(material);
+                source["material"] = med.name;
+                source["citation"] = med.citation;
+                if (!med.note.empty()) source["note"] = med.note;
+            } else if (!mix.empty()) {
+                med = sss::mix(parse_mix(mix));
+                source["mix"] = mix;
+                source["citation"] = med.citation;
+            } else {
+                if (sa.empty()) throw Error("sigma-a: required with --sigma-s-prime / --sigma-s");
+                med.sigma_a = parse_rgb(sa, "sigma-a");
+                check_coefficients(med.sigma_a, "sigma-a");
+                if (!sps.empty()) {
+                    if (!ss.empty()) throw Error("sigma-s: give --sigma-s-prime or --sigma-s with --g, not both");
+                    med.sigma_s_prime = parse_rgb(sps, "sigma-s-prime");
+                    check_coefficients(med.sigma_s_prime, "sigma-s-prime");
+                } else {
+                    if (g.empty()) throw Error("g: required with --sigma-s");
+                    const Rgb sv = parse_rgb(ss, "sigma-s");
+                    check_coefficients(sv, "sigma-s");
+                    med.sigma_s_prime = reduced_scattering(sv, parse_rgb(g, "g"));
+                    source["sigma_s"] = rgb_json(sv);
+                    source["g"] = rgb_json(parse_rgb(g, "g"));
+                }
+                med.eta = 1.3;
+            }
+            if (!std::isfinite(concentration) || concentration < 0) throw Error("concentration: must be finite and non-negative");
+            med = scaled(med, concentration);
+            if (concentration != 1.0) source["concentration"] = concentration;
+            m.sigma_s_prime = med.sigma_s_prime;
+            m.sigma_a = med.sigma_a;
+            source["sigma_s_prime"] = rgb_json(m.sigma_s_prime);
+            source["sigma_a"] = rgb_json(m.sigma_a);
+            source["units"] = "1/mm";
+            default_eta = med.eta > 0 ? med.eta : 1.3;
+        }
+        m.eta = std::isnan(eta) ? default_eta : eta;
+        if (!std::isfinite(m.eta) || m.eta <= 0) throw Error("eta: must be finite and positive");
+        source["eta"] = m.eta;
+        if (!thickness.empty()) {
+            m.thickness_mm = parse_number(thickness, "thickness");
+            if (!std::isfinite(m.thickness_mm) || m.thickness_mm <= 0) throw Error("thickness: must be finite and positive");
+            source["thickness_mm"] = m.thickness_mm;
+        }
+        if (m.model == ModelKind::MonteCarlo) {
+            if (samples < 100) throw Error("samples: need at least 100 photons per channel");
+            m.mc_samples = samples;
+            m.mc_seed = seed;
+            m.mc_bins = bins;
+            source["mc"] = {{"samples_per_channel", samples}, {"seed", seed}, {"bins", bins}, {"incidence_cosine", 1.0}};
+        }
+        m.validate();
+        return m;
+    }
+};
+
+std::string script_path() {
+    if (const char* p = std::getenv("SSS_FIT_PLOT_SCRIPT")) return p;
+    return SSS_FIT_PLOT_SCRIPT;
+}
+
+// Calls the matplotlib helper; never fails the command (prints why it skipped).
+void run_plot(const std::string& kind, const std::string& csv, const std::string& png, const std::string& title) {
+    const std::string cmd = "python3 '" + script_path() + "' " + kind + " '" + csv + "' '" + png + "' '" + title + "'";
+    const int rc = std::system(cmd.c_str());
+    if (rc != 0) std::cerr << "sss-fit: plot skipped (" << png << "): needs python3 with matplotlib (see message above)\n";
+    else std::cerr << "sss-fit: wrote " << png << "\n";
+}
+
+void write_profile_csv(const std::string& path, const RadialSamples& s, const std::vector<GaussianTerm>& terms) {
+    std::ofstream o(path);
+    if (!o) throw Error(path + ": cannot write");
+    o << "r_mm,R_r,R_g,R_b,G_r,G_g,G_b\n" << std::setprecision(10);
+    for (size_t i = 0; i < s.size(); ++i) {
+        Rgb g{0, 0, 0};
+        for (const auto& t : terms)
+            for (int c = 0; c < 3; ++c) g[c] += t.weights[c] * basis_value(s, i, t.variance_mm2);
+        o << s.r[i] << "," << s.value[0][i] << "," << s.value[1][i] << "," << s.value[2][i] << "," << g[0] << "," << g[1] << "," << g[2] << "\n";
+    }
+}
+
+DiffusionProfile to_profile(const FitResult& f, const RadialSamples& s, double eta, const nlohmann::json& source) {
+    DiffusionProfile p;
+    p.eta = eta;
+    p.gaussians = f.terms;
+    p.total_reflectance = s.total_reflectance;
+    p.fit_error = f.error;
+    p.source = source;
+    return p;
+}
+
+int cmd_list() {
+    std::cout << std::left << std::setw(28) << "key" << std::setw(16) << "table" << "sigma_s' (1/mm)                 sigma_a (1/mm)                  eta\n";
+    for (const auto& m : all_media()) {
+        const char* t = m.table == MediaTable::Jensen2001 ? "Jensen2001" : m.table == MediaTable::Narasimhan2006 ? "Narasimhan2006" : "project";
+        std::ostringstream a, b;
+        a << m.sigma_s_prime[0] << "," << m.sigma_s_prime[1] << "," << m.sigma_s_prime[2];
+        b << m.sigma_a[0] << "," << m.sigma_a[1] << "," << m.sigma_a[2];
+        std::cout << std::left << std::setw(28) << m.key << std::setw(16) << t << std::setw(32) << a.str() << std::setw(32) << b.str() << m.eta << "\n";
+    }
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"sss-fit: diffusion profiles, Monte Carlo reference and sum-of-Gaussians fits (units: mm, 1/mm)"};
+    app.require_subcommand(1);
+
+    // ---- fit
+    auto* fit = app.add_subcommand("fit", "fit K Gaussians to a profile and write sss-profile/1 JSON");
+    MaterialArgs fa;
+    fa.add(fit);
+    int K = 0;
+    double tolerance = 0;
+    std::string out_path, plot_path;
+    auto* optK = fit->add_option("--gaussians", K, "number of Gaussians K");
+    auto* optT = fit->add_option("--tolerance", tolerance, "smallest K with every channel's e_c <= E");
+    optK->excludes(optT);
+    fit->add_option("--out", out_path, "output profile JSON")->required();
+    fit->add_option("--plot", plot_path, "PNG: profile vs fit (log scale)");
+
+    // ---- profile
+    auto* prof = app.add_subcommand("profile", "print R(r) per channel and the total reflectance");
+    MaterialArgs pa;
+    pa.add(prof);
+    std::string radii_text;
+    bool json_out = false;
+    prof->add_option("--radii", radii_text, "r1,r2,... in mm")->required();
+    prof->add_flag("--json", json_out, "JSON output");
+
+    // ---- mc
+    auto* mc = app.add_subcommand("mc", "Monte Carlo random walk in a half-space (or slab)");
+    std::string mc_albedo, mc_sps, mc_sa, mc_g = "0", mc_thick;
+    double mc_eta = 1.0, mc_mu = 1.0;
+    uint64_t mc_samples = 100000, mc_seed = 1;
+    bool mc_json = false;
+    mc->add_option("--albedo", mc_albedo, "single-scattering albedo (sigma_t = 1/mm)");
+    mc->add_option("--sigma-s-prime", mc_sps, "scattering r,g,b in 1/mm (with --g: sigma_s; default g = 0)");
+    mc->add_option("--sigma-a", mc_sa, "absorption r,g,b in 1/mm");
+    mc->add_option("--g", mc_g, "HG mean cosine");
+    mc->add_option("--eta", mc_eta, "relative index of refraction (1 = index matched)");
+    mc->add_option("--cos-incidence", mc_mu, "incidence cosine mu0 in (0, 1]");
+    mc->add_option("--thickness", mc_thick, "slab thickness in mm (default: half-space)");
+    mc->add_option("--samples", mc_samples, "photons");
+    mc->add_option("--seed", mc_seed, "seed");
+    mc->add_flag("--json", mc_json, "JSON output");
+
+    // ---- report
+    auto* rep = app.add_subcommand("report", "fit error and cost for K = 1..8, model errors against Monte Carlo");
+    MaterialArgs ra;
+    ra.add(rep);
+    int kmax = 8;
+    std::string rep_csv, rep_plot;
+    rep->add_option("--kmax", kmax, "largest K");
+    rep->add_option("--csv", rep_csv, "also write the K table as CSV");
+    rep->add_option("--plot", rep_plot, "PNG prefix: <prefix>-profile.png and <prefix>-error.png");
+
+    auto* lst = app.add_subcommand("list", "list the media");
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::cerr << "sss-fit: error: " << e.what() << "\n";
+        return 1;
+    }
+
+    try {
+        if (lst->parsed()) return cmd_list();
+
+        if (fit->parsed()) {
+            if (*optK == 0 && *optT == 0) throw Error("gaussians: give --gaussians K or --tolerance E");
+            nlohmann::json source;
+            const MaterialSpec m = fa.build(source);
+            const RadialSamples s = sample_model(m);
+            FitResult f = *optK ? fit_gaussians(s, K) : fit_gaussians_tolerance(s, tolerance);
+            source["fit"] = {{"gaussians", f.terms.size()}, {"metric", "e_c = sqrt(int r (R-G)^2 dr / int r R^2 dr)"},
+                             {"radii_mm", {s.r.front(), s.r.back()}}, {"samples", s.size()}, {"seconds", f.seconds}};
+            if (*optT) source["fit"]["tolerance"] = tolerance;
+            source["tool"] = "sss-fit (skin_sss)";
+            const DiffusionProfile p = to_profile(f, s, m.eta, source);
+            save_profile(p, out_path);
+            std::cout << "wrote " << out_path << ": K = " << f.terms.size() << ", e_c = " << f.error[0] << " " << f.error[1] << " " << f.error[2]
+                      << ", total reflectance = " << s.total_reflectance[0] << " " << s.total_reflectance[1] << " " << s.total_reflectance[2]
+                      << ", fit " << f.seconds << " s\n";
+            if (!plot_path.empty()) {
+                const std::string csv = plot_path + ".csv";
+                write_profile_csv(csv, s, f.terms);
+                run_plot("profile", csv, plot_path, fa.material.empty() ? model_name(m.model) : fa.material);
+            }
+            return 0;
+        }
+
+        if (prof->parsed()) {
+            nlohmann::json source;
+            const MaterialSpec m = pa.build(source);
+            const auto radii = parse_list(radii_text, "radii");
+            for (double r : radii)
+                if (!std::isfinite(r) || r < 0) throw Error("radii: must be finite and non-negative");
+            const auto vals = evaluate_model(m, radii);
+            const Rgb tot = model_total_reflectance(m);
+            if (json_out) {
+                nlohmann::json j;
+                j["model"] = source["model"];
+                j["units"] = {{"r", "mm"}, {"R", "1/mm^2"}};
+                j["radii_mm"] = radii;
+                j["R"] = nlohmann::json::array();
+                for (const auto& v : vals) j["R"].push_back(rgb_json(v));
+                j["total_reflectance"] = rgb_json(tot);
+                j["source"] = source;
+                std::cout << j.dump(2) << "\n";
+            } else {
+                std::cout << "r_mm,R_r,R_g,R_b\n" << std::setprecision(10);
+                for (size_t i = 0; i < radii.size(); ++i) std::cout << radii[i] << "," << vals[i][0] << "," << vals[i][1] << "," << vals[i][2] << "\n";
+                std::cout << "total_reflectance," << tot[0] << "," << tot[1] << "," << tot[2] << "\n";
+            }
+            return 0;
+        }
+
+        if (mc->parsed()) {
+            std::vector<McOptions> runs;
+            const bool scalar = !mc_albedo.empty();
+            if (scalar == !mc_sps.empty()) throw Error("mc: give either --albedo A or --sigma-s-prime and --sigma-a");
+            const double g = parse_number(mc_g, "g");
+            if (scalar) {
+                const double a = parse_number(mc_albedo, "albedo");
+                if (!std::isfinite(a) || a < 0 || a > 1) throw Error("albedo: must be in [0, 1], got " + mc_albedo);
+                runs.push_back(half_space(a, 1.0 - a, g, mc_eta));
+            } else {
+                if (mc_sa.empty()) throw Error("sigma-a: required with --sigma-s-prime");
+                const Rgb s = parse_rgb(mc_sps, "sigma-s-prime"), a = parse_rgb(mc_sa, "sigma-a");
+                check_coefficients(s, "sigma-s-prime");
+                check_coefficients(a, "sigma-a");
+                for (int c = 0; c < 3; ++c) runs.push_back(half_space(s[c], a[c], g, mc_eta));
+            }
+            for (auto& o : runs) {
+                o.cos_incidence = mc_mu;
+                o.samples = mc_samples;
+                o.seed = mc_seed;
+                if (!mc_thick.empty()) {
+                    o.layers[0].thickness_mm = parse_number(mc_thick, "thickness");
+                    if (!std::isfinite(o.layers[0].thickness_mm)) throw Error("thickness: must be finite");
+                }
+            }
+            std::vector<McResult> res;
+            for (auto& o : runs) res.push_back(run_monte_carlo(o));
+            nlohmann::json j;
+            auto field = [&](auto get) {
+                if (scalar) return nlohmann::json(get(res[0]));
+                nlohmann::json a = nlohmann::json::array();
+                for (const auto& r : res) a.push_back(get(r));
+                return a;
+            };
+            j["total_reflectance"] = field([](const McResult& r) { return r.total_reflectance; });
+            j["standard_error"] = field([](const McResult& r) { return r.standard_error; });
+            j["transmittance"] = field([](const McResult& r) { return r.transmittance; });
+            j["transmittance_error"] = field([](const McResult& r) { return r.transmittance_error; });
+            j["specular_reflectance"] = field([](const McResult& r) { return r.specular_reflectance; });
+            j["samples"] = mc_samples;
+            j["truncated"] = field([](const McResult& r) { return r.truncated; });
+            j["seconds"] = field([](const McResult& r) { return r.seconds; });
+            j["samples_per_second"] = field([](const McResult& r) { return r.samples_per_second; });
+            j["mean_scattering_events"] = field([](const McResult& r) { return r.mean_events; });
+            j["seed"] = mc_seed;
+            j["eta"] = mc_eta;
+            j["cos_incidence"] = mc_mu;
+            j["note"] = "total_reflectance: diffuse, per unit power entering the medium (specular reported separately)";
+            if (mc_json) std::cout << j.dump(2) << "\n";
+            else std::cout << j.dump() << "\n";
+            return 0;
+        }
+
+        if (rep->parsed()) {
+            if (kmax < 1 || kmax > 16) throw Error("kmax: must be in [1, 16]");
+            nlohmann::json source;
+            const MaterialSpec m = ra.build(source);
+            const RadialSamples s = sample_model(m);
+            const auto chain = fit_gaussians_chain(s, kmax);
+            std::ostringstream csv;
+            csv << "K,e_r,e_g,e_b,fit_seconds,blur_passes,taps_per_texel\n";
+            std::cout << "Fit of the " << source["model"].get<std::string>() << " profile, metric e_c = sqrt(int r (R-G)^2 dr / int r R^2 dr)\n";
+            std::cout << " K    e_r        e_g        e_b        fit_s     passes  taps/texel  (texture space: 2 separable 1-D passes x 7 taps per Gaussian)\n";
+            for (size_t k = 0; k < chain.size(); ++k) {
+                const auto& f = chain[k];
+                const int Kk = int(k + 1);
+                std::cout << std::setw(2) << Kk << "  " << std::scientific << std::setprecision(3) << f.error[0] << "  " << f.error[1] << "  " << f.error[2] << "  "
+                          << std::fixed << std::setprecision(4) << f.seconds << "   " << std::setw(4) << 2 * Kk << "   " << std::setw(6) << 14 * Kk << "\n";
+                csv << Kk << "," << f.error[0] << "," << f.error[1] << "," << f.error[2] << "," << f.seconds << "," << 2 * Kk << "," << 14 * Kk << "\n";
+            }
+            // Models against Monte Carlo (only for homogeneous media or layer stacks).
+            std::ostringstream mcsv;
+            if (m.model != ModelKind::Gaussians) {
+                MaterialSpec mcs = m;
+                mcs.model = ModelKind::MonteCarlo;
+                mcs.mc_samples = ra.samples;
+                mcs.mc_seed = ra.seed;
+                mcs.mc_bins = ra.bins;
+                const RadialSamples ref = sample_model(mcs);
+                std::vector<std::pair<std::string, MaterialSpec>> models;
+                if (m.stack.layers.empty()) {
+                    for (auto k : {ModelKind::Dipole, ModelKind::Burley, ModelKind::Multipole}) {
+                        MaterialSpec x = m;
+                        x.model = k;
+                        models.push_back({model_name(k) + (k == ModelKind::Multipole && !(m.thickness_mm < kInfinity) ? "(semi-inf)" : ""), x});
+                    }
+                } else {
+                    MaterialSpec x = m;
+                    x.model = ModelKind::Layered;
+                    models.push_back({"multipole-layers", x});
+                }
+                std::cout << "\nModels against Monte Carlo (" << ra.samples << " photons/channel, seed " << ra.seed << "; MC total R +- 1 s.e.: ";
+                for (int c = 0; c < 3; ++c) std::cout << std::setprecision(4) << ref.total_reflectance[c] << " ";
+                std::cout << ")\n model              Rd_r     Rd_g     Rd_b     relRd_r  relRd_g  relRd_b  e_r      e_g      e_b\n";
+                mcsv << "model,Rd_r,Rd_g,Rd_b,rel_err_Rd_r,rel_err_Rd_g,rel_err_Rd_b,profile_e_r,profile_e_g,profile_e_b\n";
+                for (auto& [name, x] : models) {
+                    // Model averaged over each MC annulus (4-point Gauss-Legendre in r^2).
+                    std::vector<double> rr;
+                    static const double gx[2] = {0.3399810435848563, 0.8611363115940526}, gw[2] = {0.6521451548625461, 0.3478548451374538};
+                    for (size_t i = 0; i < ref.size(); ++i) {
+                        const double a2 = ref.bin_lo[i] * ref.bin_lo[i], b2 = ref.bin_hi[i] * ref.bin_hi[i];
+                        for (int q = 0; q < 2; ++q)
+                            for (double sg : {-1.0, 1.0}) rr.push_back(std::sqrt(0.5 * (a2 + b2) + sg * 0.5 * (b2 - a2) * gx[q]));
+                    }
+                    const auto v = evaluate_model(x, rr);
+                    const Rgb tot = model_total_reflectance(x);
+                    Rgb num{0, 0, 0}, den{0, 0, 0}, rel{};
+                    for (size_t i = 0; i < ref.size(); ++i) {
+                        Rgb avg{0, 0, 0};
+                        int n = 0;
+                        for (int q = 0; q < 2; ++q)
+                            for (int sg = 0; sg < 2; ++sg, ++n)
+                                for (int c = 0; c < 3; ++c) avg[c] += 0.5 * gw[q] * v[4 * i + n][c];
+                        for (int c = 0; c < 3; ++c) {
+                            const double d = avg[c] - ref.value[c][i];
+                            num[c] += ref.metric[i] * d * d;
+                            den[c] += ref.metric[i] * ref.value[c][i] * ref.value[c][i];
+                        }
+                    }
+                    Rgb e{};
+                    for (int c = 0; c < 3; ++c) {
+                        e[c] = den[c] > 0 ? std::sqrt(num[c] / den[c]) : 0;
+                        rel[c] = ref.total_reflectance[c] > 0 ? tot[c] / ref.total_reflectance[c] - 1 : 0;
+                    }
+                    std::cout << " " << std::left << std::setw(18) << name << std::right << std::fixed << std::setprecision(4);
+                    for (double t : tot) std::cout << " " << std::setw(8) << t;
+                    std::cout << std::showpos;
+                    for (double t : rel) std::cout << " " << std::setw(8) << t;
+                    std::cout << std::noshowpos;
+                    for (double t : e) std::cout << " " << std::setw(8) << t;
+                    std::cout << "\n";
+                    mcsv << name << "," << tot[0] << "," << tot[1] << "," << tot[2] << "," << rel[0] << "," << rel[1] << "," << rel[2] << "," << e[0] << "," << e[1] << "," << e[2] << "\n";
+                }
+            }
+            std::cout << "\nCSV\n" << csv.str() << mcsv.str();
+            if (!rep_csv.empty()) {
+                std::ofstream o(rep_csv);
+                if (!o) throw Error(rep_csv + ": cannot write");
+                o << csv.str();
+                if (!mcsv.str().empty()) o << "\n" << mcsv.str();
+            }
+            if (!rep_plot.empty()) {
+                const std::string pcsv = rep_plot + "-profile.csv", ecsv = rep_plot + "-error.csv";
+                write_profile_csv(pcsv, s, chain.back().terms);
+                std::ofstream(ecsv) << csv.str();
+                run_plot("profile", pcsv, rep_plot + "-profile.png", "profile vs K=" + std::to_string(kmax) + " fit");
+                run_plot("error", ecsv, rep_plot + "-error.png", "fit error vs K");
+            }
+            return 0;
+        }
+    } catch (const std::exception& e) {
+        std::string msg = e.what();
+        for (char& ch : msg)
+            if (ch == '\n') ch = ' ';
+        std::cerr << "sss-fit: error: " << msg << "\n";
+        return 1;
+    }
+    return 1;
+}
