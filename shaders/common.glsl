@@ -15,6 +15,7 @@ layout(constant_id = 3) const int SHADOW_COUNT = 0;
 layout(constant_id = 4) const int DIFFUSE_TEXTURE_SPACE = 0;  // 1: levels from the blur chain
 layout(constant_id = 5) const int LEVEL_COUNT = 0;
 layout(constant_id = 6) const int SPECULAR = 1;
+layout(constant_id = 7) const int OUTPUT_EXITANCE = 0;   // final.frag in texture space: write M(x)
 
 struct LightData {
     vec4 color;          // rgb * intensity; w = type (0 directional, 1 point, 2 spot)

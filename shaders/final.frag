@@ -28,6 +28,10 @@ void main() {
     } else {
         M = object.unblurred_weight.rgb * pow_safe(albedo, mix_pre) * transmitted_irradiance(in_world, N, Ng, s);
     }
+    if (OUTPUT_EXITANCE != 0) {  // texture-space exitance leaving the surface, for energy checks
+        out_color = vec4(pow_safe(albedo, 1.0 - mix_pre) * M, 1.0);
+        return;
+    }
     vec3 color = pow_safe(albedo, 1.0 - mix_pre) * diffuse_radiance(M, dot(N, V), s);
     color += specular_radiance(in_world, N, Ng, V, s);
     out_color = vec4(color, 1.0);

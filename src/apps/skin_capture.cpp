@@ -74,6 +74,7 @@ int main(int argc, char** argv) {
         options.specular = !no_specular;
         options.exposure = exposure;
         options.floor_pass = floor;
+        options.exitance_pass = !dump_dir.empty();
 
         const render::Scene scene = scene_path.empty() ? render::default_scene() : render::load_scene_file(scene_path);
         gpu::ContextOptions co;

@@ -66,6 +66,7 @@ const char* pass_kind_name(PassKind kind) {
         case PassKind::Irradiance: return "irradiance";
         case PassKind::BlurU: return "blur-u";
         case PassKind::BlurV: return "blur-v";
+        case PassKind::Exitance: return "exitance";
         case PassKind::Final: return "final";
         case PassKind::Tonemap: return "tonemap";
         case PassKind::FloorCopy: return "floor-copy";
@@ -78,6 +79,7 @@ std::string stretch_name(const Object& o) { return "stretch[" + o.name + "]"; }
 std::string irradiance_name(const Object& o) { return "irradiance[" + o.name + "]"; }
 std::string level_name(const Object& o, int level) { return "level[" + o.name + "][" + std::to_string(level) + "]"; }
 std::string blur_temp_name(const Object& o, int level) { return "blur-temp[" + o.name + "][" + std::to_string(level) + "]"; }
+std::string exitance_name(const Object& o) { return "exitance[" + o.name + "]"; }
 
 std::vector<ObjectStats> compute_scene_stats(const Scene& scene) {
     std::vector<ObjectStats> out;
@@ -259,6 +261,16 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             prev_var = term.variance_mm2;
             prev_size = lv.size;
             prev = level_name(obj, level);
+        }
+        if (options.exitance_pass) {
+            PlannedPass e{PassKind::Exitance, "exitance" + tag};
+            e.object = oi;
+            e.width = e.height = N;
+            e.reads = {irradiance_name(obj)};
+            for (int l = 0; l < int(op.levels.size()); ++l) e.reads.push_back(level_name(obj, l));
+            e.writes = {exitance_name(obj)};
+            e.why = "requested: diffuse exitance in texture space (energy checks, --dump-passes)";
+            plan.passes.push_back(e);
         }
         plan.objects.push_back(op);
     }

@@ -26,6 +26,7 @@ struct RenderOptions {
     bool specular = true;            // the specular layer (Fresnel terms stay either way)
     float exposure = 1.0f;
     bool floor_pass = false;         // benchmark: add a plain texelFetch copy of the irradiance
+    bool exitance_pass = false;      // tests, --dump-passes: diffuse exitance M(x) in texture space
 };
 
 // Per-object facts the plan needs, measured once from the mesh on the CPU.
@@ -38,7 +39,7 @@ struct ObjectStats {
 };
 std::vector<ObjectStats> compute_scene_stats(const Scene& scene);
 
-enum class PassKind { Shadow, Stretch, StretchDilate, Irradiance, BlurU, BlurV, Final, Tonemap, FloorCopy };
+enum class PassKind { Shadow, Stretch, StretchDilate, Irradiance, BlurU, BlurV, Exitance, Final, Tonemap, FloorCopy };
 const char* pass_kind_name(PassKind kind);
 
 struct PlannedPass {
@@ -103,5 +104,6 @@ std::string stretch_name(const Object& o);
 std::string irradiance_name(const Object& o);
 std::string level_name(const Object& o, int level);
 std::string blur_temp_name(const Object& o, int level);
+std::string exitance_name(const Object& o);
 
 }  // namespace render

@@ -125,15 +125,21 @@ struct Loader {
         if (nrm.size() / 3 != n) all_have_normals = false;
         if (tan.size() / 4 != n) all_have_tangents = false;
         const glm::mat3 nm = glm::transpose(glm::inverse(glm::mat3(m)));
+        const bool identity = m == glm::mat4(1.0f);  // keep file values bit-exact
         const uint32_t base = uint32_t(mesh.vertices.size());
         for (size_t i = 0; i < n; ++i) {
             Vertex v;
             v.position = glm::vec3(m * glm::vec4(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2], 1.0f));
             v.uv = {uv[2 * i], uv[2 * i + 1]};
-            if (nrm.size() / 3 == n) v.normal = glm::normalize(nm * glm::vec3(nrm[3 * i], nrm[3 * i + 1], nrm[3 * i + 2]));
-            if (tan.size() / 4 == n)
-                v.tangent = glm::vec4(glm::normalize(glm::mat3(m) * glm::vec3(tan[4 * i], tan[4 * i + 1], tan[4 * i + 2])),
-                                      tan[4 * i + 3] < 0.0f ? -1.0f : 1.0f);
+            if (nrm.size() / 3 == n) {
+                v.normal = glm::vec3(nrm[3 * i], nrm[3 * i + 1], nrm[3 * i + 2]);
+                if (!identity) v.normal = glm::normalize(nm * v.normal);
+            }
+            if (tan.size() / 4 == n) {
+                glm::vec3 t(tan[4 * i], tan[4 * i + 1], tan[4 * i + 2]);
+                if (!identity) t = glm::normalize(glm::mat3(m) * t);
+                v.tangent = glm::vec4(t, tan[4 * i + 3] < 0.0f ? -1.0f : 1.0f);
+            }
             mesh.vertices.push_back(v);
         }
         std::vector<uint32_t> idx;

@@ -27,6 +27,7 @@ void write_rgba(const std::filesystem::path& path, int w, int h, OIIO::TypeDesc 
     auto out = OIIO::ImageOutput::create(path.string());
     if (!out) fail(path, "no image writer for this file type", OIIO::geterror());
     OIIO::ImageSpec spec(w, h, 4, type);
+    spec.attribute("oiio:UnassociatedAlpha", 1);  // our alpha is straight: no premultiplication
     if (!out->open(path.string(), spec)) fail(path, "cannot open for writing", out->geterror());
     if (!out->write_image(type, pixels)) fail(path, "cannot write image", out->geterror());
     if (!out->close()) fail(path, "cannot finish writing image", out->geterror());
@@ -35,7 +36,9 @@ void write_rgba(const std::filesystem::path& path, int w, int h, OIIO::TypeDesc 
 // Reads any image OIIO decodes, converted to `type`, expanded to RGBA (grey -> RGB, alpha = 1).
 template <class T>
 std::vector<T> read_rgba(const std::filesystem::path& path, OIIO::TypeDesc type, T one, int& w, int& h) {
-    auto in = OIIO::ImageInput::open(path.string());
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);  // keep straight alpha as stored
+    auto in = OIIO::ImageInput::open(path.string(), &config);
     if (!in) fail(path, "cannot open image", OIIO::geterror());
     const OIIO::ImageSpec& spec = in->spec();
     w = spec.width;

@@ -1,9 +1,9 @@
 // Mesh utilities shared by the glTF loader and the procedural meshes.
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <string>
 
-#include <glm/gtc/epsilon.hpp>
 
 #include "render/scene_loader.h"
 
@@ -92,22 +92,37 @@ void generate_tangents(Mesh& mesh) {
 }
 
 void validate_uv_atlas(const Mesh& mesh, std::string_view origin) {
-    // 1e-10 uv^2 is about 1e-4 of a texel at 1024^2: only truly collapsed triangles fail.
+    // 1e-10 uv^2 is about 1e-4 of a texel at 1024^2: only truly collapsed triangles count.
     constexpr double kMinArea2 = 1e-10;
+    // Scans collapse small patches in UV (the Lee Perry-Smith eyes: 19 triangles, 0.004 % of the
+    // surface); such a patch just takes the irradiance of the texel it maps to. Beyond 0.1 % of
+    // the surface the atlas is broken.
+    constexpr double kMaxCollapsedFraction = 1e-3;
     if (mesh.indices.size() % 3 != 0)
         throw SceneError(std::string(origin) + ": index count " + std::to_string(mesh.indices.size()) +
                          " is not a multiple of 3");
+    double total_area = 0.0, collapsed_area = 0.0;
+    size_t collapsed = 0, first = 0;
     for (size_t t = 0; t < mesh.indices.size() / 3; ++t) {
-        const glm::vec2 a = mesh.vertices[mesh.indices[3 * t]].uv, b = mesh.vertices[mesh.indices[3 * t + 1]].uv,
-                        c = mesh.vertices[mesh.indices[3 * t + 2]].uv;
-        for (const glm::vec2& uv : {a, b, c})
-            if (!std::isfinite(uv.x) || !std::isfinite(uv.y))
-                throw SceneError(std::string(origin) + ": triangle " + std::to_string(t) +
-                                 " has a non-finite UV coordinate");
-        const double area2 = uv_area2(a, b, c);
-        if (std::abs(area2) < kMinArea2)
-            throw SceneError(std::string(origin) + ": triangle " + std::to_string(t) +
-                             " has zero UV area (texture-space diffusion needs every triangle in the UV atlas)");
+        const Vertex &a = mesh.vertices[mesh.indices[3 * t]], &b = mesh.vertices[mesh.indices[3 * t + 1]],
+                     &c = mesh.vertices[mesh.indices[3 * t + 2]];
+        for (const Vertex* v : {&a, &b, &c})
+            if (!std::isfinite(v->uv.x) || !std::isfinite(v->uv.y))
+                throw SceneError(std::string(origin) + ": triangle " + std::to_string(t) + " has a non-finite UV coordinate");
+        const double area = 0.5 * glm::length(glm::cross(glm::dvec3(b.position) - glm::dvec3(a.position),
+                                                          glm::dvec3(c.position) - glm::dvec3(a.position)));
+        total_area += area;
+        if (std::abs(uv_area2(a.uv, b.uv, c.uv)) < kMinArea2) {
+            if (collapsed++ == 0) first = t;
+            collapsed_area += area;
+        }
+    }
+    if (collapsed > 0 && collapsed_area > kMaxCollapsedFraction * total_area) {
+        char share[32];
+        std::snprintf(share, sizeof share, "%.3g", 100.0 * collapsed_area / total_area);
+        throw SceneError(std::string(origin) + ": triangle " + std::to_string(first) + " has zero UV area (" +
+                         std::to_string(collapsed) + " such triangles, " + share +
+                         " % of the surface; texture-space diffusion needs a UV atlas)");
     }
 }
 

@@ -399,7 +399,7 @@ void Renderer::record(VkCommandBuffer cmd, const FramePlan& plan) {
 void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const PlannedPass& pass, uint32_t& tap_block) {
     auto& P = *pipelines_;
     const VkClearColorValue transparent{{0, 0, 0, 0}};
-    auto mesh_spec = [&](int oi, bool texture_space, int level_count) {
+    auto mesh_spec = [&](int oi, bool texture_space, int level_count, bool exitance = false) {
         const Material& m = scene_.objects[oi].material;
         gpu::SpecializationConstants sc;
         sc.set(0, m.albedo_texture ? 1 : 0);
@@ -409,6 +409,7 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
         sc.set(4, texture_space ? 1 : 0);
         sc.set(5, level_count);
         sc.set(6, plan.options.specular && m.specular_intensity > 0 ? 1 : 0);
+        sc.set(7, exitance ? 1 : 0);
         return sc;
     };
     auto spec_key = [](const gpu::SpecializationConstants& sc) {
@@ -484,16 +485,18 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
             break;
         }
         case PassKind::Stretch:
-        case PassKind::Irradiance: {
+        case PassKind::Irradiance:
+        case PassKind::Exitance: {
             const int oi = pass.object;
             gpu::Image& target = image(pass.writes[0]);
-            const bool irr = pass.kind == PassKind::Irradiance;
-            auto sc = mesh_spec(oi, false, 0);
-            VkPipeline pipe = pipeline_for(std::string(irr ? "irradiance" : "stretch") + spec_key(sc), [&] {
-                return mesh_desc(spv(mesh_uv_vert_spv), irr ? spv(irradiance_frag_spv) : spv(stretch_frag_spv), sc,
-                                 kColorFormat, false);
+            const bool irr = pass.kind == PassKind::Irradiance, exitance = pass.kind == PassKind::Exitance;
+            const ObjectPlan& op = plan.objects[oi];
+            auto sc = exitance ? mesh_spec(oi, true, int(op.levels.size()), true) : mesh_spec(oi, false, 0);
+            VkPipeline pipe = pipeline_for(std::string(pass_kind_name(pass.kind)) + spec_key(sc), [&] {
+                auto fs = exitance ? spv(final_frag_spv) : irr ? spv(irradiance_frag_spv) : spv(stretch_frag_spv);
+                return mesh_desc(spv(mesh_uv_vert_spv), fs, sc, kColorFormat, false);
             });
-            VkDescriptorSet set = object_set(plan, oi, false);
+            VkDescriptorSet set = object_set(plan, oi, exitance);
             begin_rendering(cmd, &target, nullptr, transparent);
             vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
             vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, P.mesh_layout, 0, 1, &set, 0, nullptr);
@@ -502,7 +505,7 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
                                sizeof(push), &push);
             draw_object(oi);
             vkCmdEndRendering(cmd);
-            if (!irr && scene_.objects[oi].is_static) stretch_ready_pending_.push_back(oi);
+            if (pass.kind == PassKind::Stretch && scene_.objects[oi].is_static) stretch_ready_pending_.push_back(oi);
             break;
         }
         case PassKind::StretchDilate:

@@ -113,7 +113,7 @@ public:
         json root;
         try {
             root = json::parse(text);
-        } catch (const json::parse_error& e) {
+        } catch (const json::exception& e) {  // parse_error, or out_of_range for 1e999
             throw SceneError(origin_ + ": malformed JSON: " + e.what());
         }
         const Field f{root, "", origin_};
@@ -296,6 +296,8 @@ private:
             return sss::load_profile(origin_out);
         } catch (const sss::Error& e) {
             f.fail(e.what());
+        } catch (const json::exception& e) {  // sss lets nlohmann's out_of_range (1e999) through
+            f.fail(origin_out + ": malformed JSON (" + e.what() + ")");
         }
     }
 

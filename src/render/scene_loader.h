@@ -26,7 +26,8 @@ void compute_bounds(Mesh& mesh);
 void compute_smooth_normals(Mesh& mesh);
 // v' = 1 - v for every vertex; tangents must be regenerated afterwards.
 void flip_uv_v(Mesh& mesh);
-// Texture-space diffusion needs a UV atlas: throws SceneError naming the first zero-area UV triangle.
+// Texture-space diffusion needs a UV atlas: throws SceneError naming the first zero-area UV triangle
+// when such triangles cover more than 0.1 % of the surface (scans collapse a few tiny patches).
 void validate_uv_atlas(const Mesh& mesh, std::string_view origin);
 
 }  // namespace render

@@ -54,7 +54,7 @@ DiffusionProfile parse_profile_json(std::string_view text, std::string_view orig
     nlohmann::json j;
     try {
         j = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::parse_error& e) {
+    } catch (const nlohmann::json::exception& e) {
         fail(origin, "json", std::string("malformed JSON (") + e.what() + ")");
     }
     if (!j.is_object()) fail(origin, "json", "expected an object at top level");

@@ -1,5 +1,7 @@
 // Procedural meshes, tangents, UV atlas validation and the glTF round trip.
 #include <cmath>
+#include <cstring>
+#include <map>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -73,6 +75,47 @@ TEST(SceneMeshes, BustIsClosedHeadSizedWithSeveralCharts) {
     const Mesh again = make_bust(64);
     ASSERT_EQ(again.vertices.size(), bust.vertices.size());
     EXPECT_EQ(std::memcmp(again.vertices.data(), bust.vertices.data(), bust.vertices.size() * sizeof(Vertex)), 0);
+}
+
+TEST(SceneMeshes, BustAtlasHasGuttersAndNonUniformStretch) {
+    const Mesh bust = make_bust(64);
+    // Per-chart UV bounding boxes (charts = connected vertex sets; see uv_chart_count).
+    std::vector<uint32_t> parent(bust.vertices.size());
+    for (uint32_t i = 0; i < parent.size(); ++i) parent[i] = i;
+    const auto find = [&](uint32_t x) { while (parent[x] != x) x = parent[x] = parent[parent[x]]; return x; };
+    for (size_t t = 0; t < bust.indices.size(); t += 3) {
+        parent[find(bust.indices[t + 1])] = find(bust.indices[t]);
+        parent[find(bust.indices[t + 2])] = find(bust.indices[t]);
+    }
+    std::map<uint32_t, std::pair<glm::vec2, glm::vec2>> box;
+    for (uint32_t i = 0; i < bust.vertices.size(); ++i) {
+        auto [it, fresh] = box.try_emplace(find(i), bust.vertices[i].uv, bust.vertices[i].uv);
+        it->second.first = glm::min(it->second.first, bust.vertices[i].uv);
+        it->second.second = glm::max(it->second.second, bust.vertices[i].uv);
+    }
+    ASSERT_EQ(box.size(), 3u);  // head and neck, two ears
+    const float gutter = 4.0f / 1024.0f;
+    for (auto a = box.begin(); a != box.end(); ++a) {
+        EXPECT_GE(a->second.first.x, gutter);
+        EXPECT_GE(a->second.first.y, gutter);
+        EXPECT_LE(a->second.second.x, 1.0f - gutter);
+        EXPECT_LE(a->second.second.y, 1.0f - gutter);
+        for (auto b = std::next(a); b != box.end(); ++b) {
+            const bool apart = a->second.second.x + gutter <= b->second.first.x || b->second.second.x + gutter <= a->second.first.x ||
+                               a->second.second.y + gutter <= b->second.first.y || b->second.second.y + gutter <= a->second.first.y;
+            EXPECT_TRUE(apart) << "UV charts closer than 4 texels at 1024^2";
+        }
+    }
+    // World mm per UV unit varies over the head chart (face denser than crown and back).
+    double lo = 1e30, hi = 0;
+    for (size_t t = 0; t < bust.indices.size(); t += 3) {
+        const Vertex &a = bust.vertices[bust.indices[t]], &b = bust.vertices[bust.indices[t + 1]], &c = bust.vertices[bust.indices[t + 2]];
+        const double a3 = glm::length(glm::cross(glm::dvec3(b.position - a.position), glm::dvec3(c.position - a.position)));
+        const glm::dvec2 e1 = glm::dvec2(b.uv - a.uv), e2 = glm::dvec2(c.uv - a.uv);
+        const double s = std::sqrt(a3 / std::abs(e1.x * e2.y - e1.y * e2.x));
+        lo = std::min(lo, s), hi = std::max(hi, s);
+    }
+    EXPECT_GT(hi / lo, 2.0);
 }
 
 TEST(SceneMeshes, BustHasThinEarsAndANose) {
@@ -164,14 +207,14 @@ TEST(SceneMeshes, BuildMadeGlbFilesLoad) {
     for (const char* name : {"bust.glb", "slab.glb", "sphere.glb"}) {
         const Mesh m = load_gltf_mesh(std::filesystem::path(SKIN_BUILD_ASSETS) / name, false);
         EXPECT_GT(m.indices.size(), 0u) << name;
-        expect_closed(m);
+        if (std::string(name) != "slab.glb") expect_closed(m);  // the build's slab is a single quad grid
         EXPECT_NO_THROW(validate_uv_atlas(m, name));
     }
 }
 
 TEST(SceneMeshes, ZeroAreaUvTriangleIsNamed) {
     Mesh m = make_slab(10.0f, 10.0f, 0.0f, {1.0f, 1.0f}, 2);
-    // Collapse triangle 3's UVs onto a line.
+    // Collapse triangle 3's UVs onto a point: 1/8 of the surface.
     const uint32_t* t = &m.indices[3 * 3];
     m.vertices[t[1]].uv = m.vertices[t[0]].uv;
     try {
@@ -180,6 +223,14 @@ TEST(SceneMeshes, ZeroAreaUvTriangleIsNamed) {
     } catch (const SceneError& e) {
         scene_test::expect_one_line_naming(e.what(), {"scenes/x.json: objects[0].mesh", "triangle ", "zero UV area"});
     }
+}
+
+TEST(SceneMeshes, ATinyCollapsedUvPatchIsTolerated) {
+    // Like the scan's eyes: one collapsed triangle of a 10^5-triangle bust (< 0.1 % of the surface).
+    Mesh m = make_bust(128);
+    const uint32_t* t = &m.indices[3 * 1000];
+    m.vertices[t[1]].uv = m.vertices[t[2]].uv = m.vertices[t[0]].uv;
+    EXPECT_NO_THROW(validate_uv_atlas(m, "bust"));
 }
 
 TEST(SceneMeshes, LeePerrySmithPassesUvValidation) {

@@ -57,7 +57,7 @@ nlohmann::json rgb_json(const Rgb& v) { return nlohmann::json::array({v[0], v[1]
 // Material options shared by fit / profile / report.
 struct MaterialArgs {
     std::string material, mix, sps, sa, ss, g, layers, preset, target;
-    double eta = std::nan("");
+    std::string eta;
     double concentration = 1.0;
     std::string model = "dipole";
     std::string thickness;
@@ -145,7 +145,7 @@ struct MaterialArgs {
             source["units"] = "1/mm";
             default_eta = med.eta > 0 ? med.eta : 1.3;
         }
-        m.eta = std::isnan(eta) ? default_eta : eta;
+        m.eta = eta.empty() ? default_eta : parse_number(eta, "eta");
         if (!std::isfinite(m.eta) || m.eta <= 0) throw Error("eta: must be finite and positive");
         source["eta"] = m.eta;
         if (!thickness.empty()) {
@@ -284,14 +284,14 @@ int main(int argc, char** argv) {
         if (lst->parsed()) return cmd_list();
 
         if (fit->parsed()) {
-            if (*optK == 0 && *optT == 0) throw Error("gaussians: give --gaussians K or --tolerance E");
+            if (optK->count() == 0 && optT->count() == 0) throw Error("gaussians: give --gaussians K or --tolerance E");
             nlohmann::json source;
             const MaterialSpec m = fa.build(source);
             const RadialSamples s = sample_model(m);
-            FitResult f = *optK ? fit_gaussians(s, K) : fit_gaussians_tolerance(s, tolerance);
+            FitResult f = optK->count() ? fit_gaussians(s, K) : fit_gaussians_tolerance(s, tolerance);
             source["fit"] = {{"gaussians", f.terms.size()}, {"metric", "e_c = sqrt(int r (R-G)^2 dr / int r R^2 dr)"},
                              {"radii_mm", {s.r.front(), s.r.back()}}, {"samples", s.size()}, {"seconds", f.seconds}};
-            if (*optT) source["fit"]["tolerance"] = tolerance;
+            if (optT->count()) source["fit"]["tolerance"] = tolerance;
             source["tool"] = "sss-fit (skin_sss)";
             const DiffusionProfile p = to_profile(f, s, m.eta, source);
             save_profile(p, out_path);

@@ -1,0 +1,89 @@
+// Shared pieces of the GPU tests: one validated Vulkan context, test scenes built in code, and
+// image access helpers.
+#pragma once
+
+#include <cmath>
+#include <cstdlib>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "gpu/context.h"
+#include "render/procedural_meshes.h"
+#include "render/renderer.h"
+#include "render/scene.h"
+
+namespace skin_test {
+
+// One context for the whole test binary, validation on. Device from SKIN_TEST_DEVICE (default:
+// the best available; lavapipe on CI).
+inline gpu::Context& context() {
+    static gpu::Context ctx([] {
+        gpu::ContextOptions o;
+        o.validation = true;
+        o.print_validation = true;
+        if (const char* d = std::getenv("SKIN_TEST_DEVICE")) o.device = d;
+        return o;
+    }());
+    return ctx;
+}
+
+// Fails the test if any validation message arrived while it ran.
+class GpuTest : public ::testing::Test {
+protected:
+    void SetUp() override { messages_before_ = context().validation_message_count(); }
+    void TearDown() override {
+        const auto all = context().validation_messages();
+        EXPECT_EQ(all.size(), messages_before_) << "validation messages during this test, first: "
+                                                << (all.size() > messages_before_ ? all[messages_before_] : "");
+    }
+    size_t messages_before_ = 0;
+};
+
+// Three Gaussians, sigma 1, 2, 4 mm, per-channel weights with total reflectance (0.9, 0.6, 0.5).
+inline sss::DiffusionProfile test_profile() {
+    sss::DiffusionProfile p;
+    p.eta = 1.4;
+    p.gaussians = {{1.0, {0.2, 0.3, 0.1}}, {4.0, {0.3, 0.2, 0.1}}, {16.0, {0.4, 0.1, 0.3}}};
+    return p;
+}
+
+// 100 x 100 mm slab in z = 0 (world units = mm) seen straight down by an orthographic camera,
+// lit at normal incidence by a unit directional light.
+inline render::Scene slab_scene(const sss::DiffusionProfile& profile, glm::vec2 uv_scale, float ortho_height) {
+    render::Scene s;
+    s.origin = "test:slab";
+    s.camera.position = {0, 0, 100};
+    s.camera.target = {0, 0, 0};
+    s.camera.up = {0, 1, 0};
+    s.camera.orthographic = true;
+    s.camera.ortho_height = ortho_height;
+    render::Light l;
+    l.direction = {0, 0, -1};
+    l.intensity = 1.0f;
+    s.lights.push_back(l);
+    render::Object o;
+    o.name = "slab";
+    o.mesh = render::make_slab(100, 100, 0, uv_scale, 8);
+    o.world_units_per_mm = 1.0f;
+    o.material.albedo = glm::vec3(1.0f);
+    o.material.eta = float(profile.eta);
+    o.material.specular_intensity = 1.0f;
+    o.material.roughness = 0.4f;
+    o.material.profile = profile;
+    s.objects.push_back(o);
+    return s;
+}
+
+inline glm::vec4 pixel(const render::ImageRgba32f& img, int x, int y) {
+    const float* p = &img.rgba[(size_t(y) * img.width + x) * 4];
+    return {p[0], p[1], p[2], p[3]};
+}
+
+inline bool all_finite(const render::ImageRgba32f& img) {
+    for (float v : img.rgba)
+        if (!std::isfinite(v)) return false;
+    return true;
+}
+
+}  // namespace skin_test

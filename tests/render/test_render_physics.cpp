@@ -1,0 +1,228 @@
+// Physics of the texture-space path against closed forms: plateau (profile weights and Fresnel
+// terms), the 1-D edge response of the Gaussian sum (erf terms), stretch-correction invariance,
+// and energy conservation on a sphere.
+#include <algorithm>
+#include <cstdio>
+#include <cmath>
+#include <numbers>
+
+#include "render_test_util.h"
+#include "sss/fresnel.h"
+
+using namespace skin_test;
+
+namespace {
+
+double Phi(double x) { return 0.5 * std::erfc(-x / std::numbers::sqrt2); }
+
+// Radiance expected at the centre of a uniformly lit slab at normal incidence and normal view:
+//   L = R_c (1 - F(eta, 1)) (1 - F(eta, 1)) / (pi (1 - F_dr(eta)))
+// (Fresnel transmission in, total reflectance of the profile, normalised Fresnel transmission out).
+double plateau_radiance(double total_reflectance, double eta) {
+    const double T = 1.0 - sss::fresnel_dielectric(eta, 1.0);
+    return total_reflectance * T * T / (std::numbers::pi * (1.0 - sss::diffuse_fresnel_reflectance_exact(eta)));
+}
+
+// An albedo texture (sRGB 0 or 255, so exactly 0 or 1 in linear) lit where the texel index along
+// `across_v ? v : u` is >= edge_texel. With pre-scatter mix 1 this is a sharp irradiance edge.
+render::Image8 edge_texture(int size, bool across_v, int edge_texel) {
+    render::Image8 img;
+    img.width = img.height = size;
+    img.srgb = true;
+    img.origin = "test:edge";
+    img.rgba.resize(size_t(size) * size * 4);
+    for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x) {
+            const uint8_t v = (across_v ? y : x) >= edge_texel ? 255 : 0;
+            uint8_t* p = &img.rgba[(size_t(y) * size + x) * 4];
+            p[0] = p[1] = p[2] = v;
+            p[3] = 255;
+        }
+    return img;
+}
+
+struct EdgeSample {
+    double d_mm;                       // signed distance into the lit side
+    std::array<double, 3> measured;    // L / L_plateau per channel
+    std::array<double, 3> analytic;    // sum_k w_k Phi(d / sigma_k) / sum_k w_k
+};
+
+std::vector<EdgeSample> edge_response(glm::vec2 uv_scale, bool across_v, bool stretch_correction, int edge_texel) {
+    constexpr int kTex = 512;
+    const auto profile = test_profile();
+    auto scene = slab_scene(profile, uv_scale, across_v ? 100.0f : 25.0f);
+    auto& mat = scene.objects[0].material;
+    mat.albedo_texture = edge_texture(kTex, across_v, edge_texel);
+    mat.pre_scatter_mix = 1.0f;
+    render::Renderer r(context(), scene);
+    render::RenderOptions o;
+    o.width = across_v ? 128 : 512;
+    o.height = across_v ? 512 : 128;
+    o.irradiance_size = kTex;
+    o.specular = false;
+    o.stretch_correction = stretch_correction;
+    r.render(r.plan(o));
+    const auto hdr = r.read_hdr();
+    EXPECT_TRUE(all_finite(hdr));
+
+    // Slab top: u = s_u (x/100 + 1/2), v = s_v (1/2 - y/100); image row 0 is +y.
+    const double edge_uv = double(edge_texel) / kTex;
+    const double edge_mm = across_v ? 100.0 * (0.5 - edge_uv / uv_scale.y) : 100.0 * (edge_uv / uv_scale.x - 0.5);
+    auto sample_at = [&](int i) {
+        const double coord = across_v ? 50.0 - (i + 0.5) / o.height * 100.0 : (i + 0.5) / o.width * 100.0 - 50.0;
+        const glm::vec4 L = across_v ? pixel(hdr, 64, i) : pixel(hdr, i, 64);
+        return std::pair{across_v ? edge_mm - coord : coord - edge_mm, L};
+    };
+    // Plateau 30 mm into the lit side (7.5 sigma of the widest Gaussian).
+    glm::vec4 plateau(0.0f);
+    const int n = across_v ? int(o.height) : int(o.width);
+    for (int i = 0; i < n; ++i) {
+        auto [d, L] = sample_at(i);
+        if (std::abs(d - 30.0) < 0.3) plateau = L;
+    }
+    EXPECT_GT(plateau.r, 0.0f);
+    std::vector<EdgeSample> out;
+    const double sigma_max = std::sqrt(profile.gaussians.back().variance_mm2);
+    for (int i = 0; i < n; ++i) {
+        auto [d, L] = sample_at(i);
+        if (std::abs(d) > 3 * sigma_max) continue;
+        EdgeSample s{d, {}, {}};
+        for (int c = 0; c < 3; ++c) {
+            double num = 0, den = 0;
+            for (const auto& g : profile.gaussians) {
+                num += g.weights[c] * Phi(d / std::sqrt(g.variance_mm2));
+                den += g.weights[c];
+            }
+            s.analytic[c] = num / den;
+            s.measured[c] = L[c] / plateau[c];
+        }
+        out.push_back(s);
+    }
+    return out;
+}
+
+double max_error(const std::vector<EdgeSample>& v) {
+    double e = 0;
+    for (const auto& s : v)
+        for (int c = 0; c < 3; ++c) e = std::max(e, std::abs(s.measured[c] - s.analytic[c]));
+    return e;
+}
+
+}  // namespace
+
+TEST_F(GpuTest, PlateauEqualsProfileWeightsAndFresnel) {
+    const auto profile = test_profile();
+    auto scene = slab_scene(profile, {1, 1}, 100.0f);
+    render::Renderer r(context(), scene);
+    render::RenderOptions o;
+    o.width = o.height = 128;
+    o.irradiance_size = 256;
+    o.specular = false;
+    r.render(r.plan(o));
+    const auto hdr = r.read_hdr();
+    ASSERT_TRUE(all_finite(hdr));
+    const auto R = profile.weight_sum();
+    for (int c = 0; c < 3; ++c) {
+        double sum = 0;
+        for (int y = 62; y < 66; ++y)
+            for (int x = 62; x < 66; ++x) sum += pixel(hdr, x, y)[c];
+        const double measured = sum / 16, expected = plateau_radiance(R[c], profile.eta);
+        std::printf("plateau channel %d: measured/expected = %.5f\n", c, measured / expected);
+        EXPECT_NEAR(measured / expected, 1.0, 0.01) << "channel " << c << ": " << measured << " vs " << expected;
+    }
+}
+
+TEST_F(GpuTest, EdgeResponseMatchesErfSumAlongU) {
+    const auto samples = edge_response({1, 1}, false, true, 256);
+    ASSERT_GT(samples.size(), 100u);
+    std::printf("edge along u: %zu samples, max |error| = %.4f of the plateau\n", samples.size(), max_error(samples));
+    EXPECT_LE(max_error(samples), 0.02);
+}
+
+TEST_F(GpuTest, EdgeResponseMatchesErfSumAlongV) {
+    const auto samples = edge_response({1, 1}, true, true, 256);
+    ASSERT_GT(samples.size(), 100u);
+    std::printf("edge along v: %zu samples, max |error| = %.4f of the plateau\n", samples.size(), max_error(samples));
+    EXPECT_LE(max_error(samples), 0.02);
+}
+
+TEST_F(GpuTest, StretchCorrectionMakesEdgeResponseInvariantToUvScale) {
+    // Same slab, v squeezed 1:3 (each texel covers 3x the mm along v). The edge sits on texel 85
+    // of 512, 0.2 mm from the centre; the analytic response accounts for that.
+    const auto reference = edge_response({1, 1}, true, true, 256);
+    const auto stretched = edge_response({1, 1.0f / 3.0f}, true, true, 85);
+    ASSERT_GT(stretched.size(), 30u);
+    EXPECT_LE(max_error(stretched), 0.03);
+    // Direct comparison with the unstretched response, interpolated at the same distance.
+    double worst = 0;
+    for (const auto& s : stretched) {
+        auto it = std::lower_bound(reference.begin(), reference.end(), s.d_mm,
+                                   [](const EdgeSample& a, double d) { return a.d_mm < d; });
+        if (it == reference.begin() || it == reference.end()) continue;
+        const auto& a = *(it - 1);
+        const auto& b = *it;
+        const double t = (s.d_mm - a.d_mm) / (b.d_mm - a.d_mm);
+        for (int c = 0; c < 3; ++c)
+            worst = std::max(worst, std::abs(s.measured[c] - (a.measured[c] + t * (b.measured[c] - a.measured[c]))));
+    }
+    std::printf("stretched 1:3: max |error| vs erf sum = %.4f, vs unstretched response = %.4f\n", max_error(stretched), worst);
+    EXPECT_LE(worst, 0.03);
+
+    // Without stretch correction the same setup must fail clearly: the test is sensitive.
+    const auto uncorrected = edge_response({1, 1.0f / 3.0f}, true, false, 85);
+    std::printf("stretched 1:3 without correction: max |error| = %.4f\n", max_error(uncorrected));
+    EXPECT_GT(max_error(uncorrected), 0.06);
+}
+
+TEST_F(GpuTest, SphereConservesEnergyThroughTheGaussianChain) {
+    const auto profile = test_profile();
+    render::Scene scene = slab_scene(profile, {1, 1}, 120.0f);
+    scene.objects[0].name = "sphere";
+    scene.objects[0].mesh = render::make_sphere(50.0f, 128);
+    scene.objects[0].material.pre_scatter_mix = 1.0f;
+    scene.lights[0].direction = glm::normalize(glm::vec3(-0.3f, -0.4f, -1.0f));
+    render::Renderer r(context(), scene);
+    render::RenderOptions o;
+    o.width = o.height = 64;
+    o.irradiance_size = 512;
+    o.specular = false;
+    o.exitance_pass = true;
+    r.render(r.plan(o));
+    const auto irr = r.read_resource("irradiance[sphere]");
+    const auto exitance = r.read_resource("exitance[sphere]");
+    const auto stretch = r.read_resource("stretch[sphere]");
+    ASSERT_TRUE(all_finite(irr));
+    ASSERT_TRUE(all_finite(exitance));
+    ASSERT_TRUE(all_finite(r.read_hdr()));
+    for (int l = 0; l < 3; ++l) ASSERT_TRUE(all_finite(r.read_resource("level[sphere][" + std::to_string(l) + "]")));
+    ASSERT_EQ(stretch.width % irr.width, 0);
+    const int k = stretch.width / irr.width;
+    // dA = |dP/du| |dP/dv| du dv: the latitude-longitude atlas is orthogonal.
+    std::array<double, 3> in{0, 0, 0}, out{0, 0, 0};
+    double surface = 0;
+    for (int y = 0; y < irr.height; ++y)
+        for (int x = 0; x < irr.width; ++x) {
+            if (pixel(irr, x, y).a < 0.5f) continue;
+            double area = 0;
+            for (int j = 0; j < k; ++j)
+                for (int i = 0; i < k; ++i) {
+                    const glm::vec4 s = pixel(stretch, k * x + i, k * y + j);
+                    area += double(s.x) * s.y;
+                }
+            area /= double(k * k) * irr.width * irr.height;
+            surface += area;
+            for (int c = 0; c < 3; ++c) {
+                in[c] += pixel(irr, x, y)[c] * area;
+                out[c] += pixel(exitance, x, y)[c] * area;
+            }
+        }
+    const auto R = profile.weight_sum();
+    for (int c = 0; c < 3; ++c) {
+        ASSERT_GT(in[c], 0.0);
+        std::printf("sphere energy channel %d: out / (in * R) = %.5f\n", c, out[c] / (in[c] * R[c]));
+        EXPECT_NEAR(out[c] / (in[c] * R[c]), 1.0, 0.02) << "channel " << c;
+    }
+    // The stretch map measures the sphere's area: sum |dP/du||dP/dv| du dv against 4 pi r^2.
+    std::printf("sphere area from the stretch map / (4 pi r^2) = %.5f\n", surface / (4.0 * std::numbers::pi * 50.0 * 50.0));
+    EXPECT_NEAR(surface / (4.0 * std::numbers::pi * 50.0 * 50.0), 1.0, 0.02);
+}

@@ -1,0 +1,125 @@
+// The frame plan leaves out what a scene does not need, and the renderer runs exactly the
+// passes the plan lists (the GPU timer records one scope per executed pass).
+#include <algorithm>
+
+#include "render/scene_loader.h"
+#include "render_test_util.h"
+
+using namespace skin_test;
+
+namespace {
+
+bool has_pass(const render::FramePlan& p, const std::string& prefix) {
+    return std::any_of(p.passes.begin(), p.passes.end(), [&](const auto& x) { return x.name.rfind(prefix, 0) == 0; });
+}
+
+bool left_out(const render::FramePlan& p, const std::string& prefix) {
+    return std::any_of(p.left_out.begin(), p.left_out.end(), [&](const auto& x) { return x.name.rfind(prefix, 0) == 0; });
+}
+
+// Renders the plan and checks the executed passes are exactly the planned ones, in order.
+void expect_runs_exactly_the_plan(render::Renderer& r, const render::FramePlan& plan) {
+    const auto result = r.render(plan);
+    if (!context().timestamps_supported()) GTEST_SKIP() << "device has no timestamps";
+    std::vector<std::string> ran;
+    for (const auto& t : result.timings) ran.push_back(t.name);
+    EXPECT_EQ(ran, plan.pass_names());
+}
+
+render::RenderOptions small() {
+    render::RenderOptions o;
+    o.width = 160;
+    o.height = 120;
+    return o;
+}
+
+}  // namespace
+
+TEST_F(GpuTest, SceneWithoutProfilesRunsNoTextureSpacePass) {
+    const auto scene = render::load_scene_file(std::string(SKIN_SOURCE_DIR) + "/assets/scenes/no-profile.json");
+    for (const auto& o : scene.objects) ASSERT_FALSE(o.material.profile) << "fixture must have no profile";
+    render::Renderer r(context(), scene);
+    const auto plan = r.plan(small());
+    for (const char* k : {"stretch", "irradiance", "blur"}) {
+        EXPECT_FALSE(has_pass(plan, k)) << k;
+        EXPECT_TRUE(left_out(plan, k)) << k;
+    }
+    EXPECT_TRUE(has_pass(plan, "final"));
+    expect_runs_exactly_the_plan(r, plan);
+    for (const auto& name : r.resource_names()) EXPECT_EQ(name.find("irradiance"), std::string::npos) << name;
+}
+
+TEST_F(GpuTest, SceneWithoutShadowsRunsNoShadowPass) {
+    const auto scene = render::load_scene_file(std::string(SKIN_SOURCE_DIR) + "/assets/scenes/no-shadows.json");
+    for (const auto& l : scene.lights) ASSERT_FALSE(l.cast_shadows) << "fixture must cast no shadows";
+    render::Renderer r(context(), scene);
+    const auto plan = r.plan(small());
+    EXPECT_FALSE(has_pass(plan, "shadow"));
+    EXPECT_TRUE(left_out(plan, "shadow"));
+    EXPECT_TRUE(has_pass(plan, "irradiance"));
+    EXPECT_TRUE(plan.shadowed_lights.empty());
+    expect_runs_exactly_the_plan(r, plan);
+}
+
+TEST_F(GpuTest, SubTexelGaussianIsNotBlurredAndItsWeightJoinsTheUnblurredTerm) {
+    const auto scene = render::default_scene();
+    const auto& profile = *scene.objects[0].material.profile;
+    render::Renderer r(context(), scene);
+    auto o = small();
+    o.irradiance_size = 1024;
+    const auto plan = r.plan(o);
+    const auto& op = plan.objects[0];
+    ASSERT_TRUE(op.texture_space);
+    const double sigma0 = std::sqrt(profile.gaussians[0].variance_mm2);
+    ASSERT_LT(sigma0, op.texel_mm) << "fixture: the narrowest Gaussian must be sub-texel at 1024^2";
+    EXPECT_TRUE(left_out(plan, "blur[bust][g0]"));
+    sss::Rgb expected{0, 0, 0};
+    int blurred = 0;
+    for (const auto& g : profile.gaussians) {
+        if (std::sqrt(g.variance_mm2) < op.texel_mm) {
+            for (int c = 0; c < 3; ++c) expected[c] += g.weights[c];
+        } else {
+            ++blurred;
+        }
+    }
+    for (int c = 0; c < 3; ++c) EXPECT_DOUBLE_EQ(op.unblurred_weight[c], expected[c]);
+    EXPECT_EQ(int(op.levels.size()), blurred);
+    for (const auto& lv : op.levels) EXPECT_NE(lv.gaussian, 0);
+    const auto blur_passes = std::count_if(plan.passes.begin(), plan.passes.end(),
+                                           [](const auto& p) { return p.name.rfind("blur-", 0) == 0; });
+    EXPECT_EQ(blur_passes, 2 * blurred);
+    // Wide Gaussians run at reduced resolution, never above the irradiance size.
+    EXPECT_LT(op.levels.back().size, op.irradiance_size);
+    expect_runs_exactly_the_plan(r, plan);
+}
+
+TEST_F(GpuTest, StaticStretchMapIsMadeOnceAndMethodOffSkipsTheChain) {
+    const auto scene = render::default_scene();
+    render::Renderer r(context(), scene);
+    const auto first = r.plan(small());
+    EXPECT_TRUE(has_pass(first, "stretch[bust]"));
+    r.render(first);
+    const auto second = r.plan(small());
+    EXPECT_FALSE(has_pass(second, "stretch"));
+    EXPECT_TRUE(left_out(second, "stretch[bust]"));
+    expect_runs_exactly_the_plan(r, second);
+
+    auto off = small();
+    off.method = render::Method::Off;
+    const auto plan_off = r.plan(off);
+    for (const char* k : {"stretch", "irradiance", "blur"}) EXPECT_FALSE(has_pass(plan_off, k)) << k;
+    expect_runs_exactly_the_plan(r, plan_off);
+}
+
+TEST_F(GpuTest, IrradianceSizeFollowsScreenFootprintUnlessPinned) {
+    const auto scene = render::default_scene();
+    render::Renderer r(context(), scene);
+    auto o = small();
+    const uint32_t small_size = r.plan(o).objects[0].irradiance_size;
+    o.width = 1280;
+    o.height = 960;
+    const uint32_t big_size = r.plan(o).objects[0].irradiance_size;
+    EXPECT_GT(big_size, small_size);
+    o.irradiance_size = 512;
+    EXPECT_EQ(r.plan(o).objects[0].irradiance_size, 512u);
+}
