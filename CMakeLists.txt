@@ -22,6 +22,12 @@ find_package(GTest CONFIG REQUIRED)
 find_package(glfw3 CONFIG)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 find_package(Threads REQUIRED)
+# Debian's interpreter first: python3-matplotlib (installed by tools/setup.sh) belongs to it, and a
+# python3 earlier on PATH (pyenv, venv) may lack it.
+find_program(SKIN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT SKIN_PYTHON)
+  find_program(SKIN_PYTHON NAMES python3 REQUIRED)
+endif()
 
 # Source and asset locations baked into tests and tools (never into library behaviour).
 set(SKIN_SOURCE_ASSETS ${CMAKE_SOURCE_DIR}/assets)

@@ -4,6 +4,8 @@
 // surface, become UV offsets through the stretch map (d'Eon et al. 2007, stretch correction).
 #include "post_common.glsl"
 
+layout(constant_id = 0) const int TAP_COUNT = 1;  // fixed per pipeline so the loop unrolls
+
 layout(location = 0) out vec4 out_color;
 
 void main() {
@@ -11,7 +13,7 @@ void main() {
     vec2 mm_per_uv = pc.use_stretch_map != 0 ? texture(stretch_tex, uv).xy : pc.constant_stretch;
     vec2 step_uv = pc.direction / max(dot(mm_per_uv, pc.direction), 1e-6);
     vec4 sum = vec4(0.0);
-    for (int i = 0; i < pc.tap_count; ++i)
+    for (int i = 0; i < TAP_COUNT; ++i)
         sum += kernel.taps[i].y * textureLod(source_tex, uv + step_uv * kernel.taps[i].x, 0.0);
     out_color = sum;
 }

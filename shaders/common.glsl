@@ -15,7 +15,14 @@ layout(constant_id = 3) const int SHADOW_COUNT = 0;
 layout(constant_id = 4) const int DIFFUSE_TEXTURE_SPACE = 0;  // 1: levels from the blur chain
 layout(constant_id = 5) const int LEVEL_COUNT = 0;
 layout(constant_id = 6) const int SPECULAR = 1;
-layout(constant_id = 7) const int OUTPUT_EXITANCE = 0;   // final.frag in texture space: write M(x)
+layout(constant_id = 7) const int OUTPUT_EXITANCE = 0;
+layout(constant_id = 8) const int LIGHT_COUNT = 0;      // fixed loop bounds unroll (lavapipe: much faster)
+// Shadow-map slot of each light (-1: unshadowed), so lookups are resolved when the pipeline is
+// made: no texture fetch under a branch the compiler cannot see is uniform.
+layout(constant_id = 9) const int SHADOW_SLOT_0 = -1;
+layout(constant_id = 10) const int SHADOW_SLOT_1 = -1;
+layout(constant_id = 11) const int SHADOW_SLOT_2 = -1;
+layout(constant_id = 12) const int SHADOW_SLOT_3 = -1;   // final.frag in texture space: write M(x)
 
 struct LightData {
     vec4 color;          // rgb * intensity; w = type (0 directional, 1 point, 2 spot)
@@ -47,7 +54,6 @@ layout(set = 0, binding = 2) uniform sampler2D albedo_tex;
 layout(set = 0, binding = 3) uniform sampler2D normal_tex;
 layout(set = 0, binding = 4) uniform sampler2D specular_tex;
 layout(set = 0, binding = 5) uniform sampler2DShadow shadow_maps[MAX_LIGHTS];
-layout(set = 0, binding = 6) uniform sampler2D irradiance_tex;
 layout(set = 0, binding = 7) uniform sampler2D level_tex[MAX_LEVELS];
 
 // Unpolarised Fresnel reflectance of a smooth dielectric, light arriving from outside
@@ -87,18 +93,18 @@ vec3 shading_normal(vec3 n, vec4 t, vec2 uv) {
     return N;
 }
 
+int shadow_slot(int i) {
+    return i == 0 ? SHADOW_SLOT_0 : i == 1 ? SHADOW_SLOT_1 : i == 2 ? SHADOW_SLOT_2 : SHADOW_SLOT_3;
+}
+
+// Lookups outside the map read the sampler's white border (lit); depth beyond the far plane is
+// clamped to it.
 float shadow_visibility(int i, vec3 P, vec3 Ngeom) {
-    if (SHADOW_COUNT == 0) return 1.0;
-    int slot = int(frame.lights[i].position.w);
-    if (slot < 0) return 1.0;
+    int slot = shadow_slot(i);
+    if (SHADOW_COUNT == 0 || slot < 0) return 1.0;
     vec4 c = frame.lights[i].shadow_matrix * vec4(P + Ngeom * frame.lights[i].params.y, 1.0);
     c.xyz /= c.w;
-    vec2 st = c.xy * 0.5 + 0.5;
-    if (any(lessThan(st, vec2(0.0))) || any(greaterThan(st, vec2(1.0))) || c.z > 1.0) return 1.0;
-    float v = 0.0;
-    for (int s = 0; s < SHADOW_COUNT; ++s)  // descriptor arrays need dynamically uniform indices
-        if (s == slot) v = texture(shadow_maps[s], vec3(st, c.z));
-    return v;
+    return texture(shadow_maps[slot], vec3(c.xy * 0.5 + 0.5, min(c.z, 1.0)));
 }
 
 // Irradiance from light i at P (normal incidence), with the direction L towards the light.
@@ -126,7 +132,7 @@ vec3 light_irradiance(int i, vec3 P, vec3 Ngeom, out vec3 L) {
 // uniform ambient times its hemispherical transmission. The specular layer keeps the rest.
 vec3 transmitted_irradiance(vec3 P, vec3 N, vec3 Ngeom, float s) {
     vec3 sum = frame.ambient.rgb * (1.0 - s * object.material.w);
-    for (int i = 0; i < frame.counts.x; ++i) {
+    for (int i = 0; i < LIGHT_COUNT; ++i) {
         vec3 L;
         vec3 E = light_irradiance(i, P, Ngeom, L);
         float c = dot(N, L);
@@ -148,7 +154,7 @@ vec3 specular_radiance(vec3 P, vec3 N, vec3 Ngeom, vec3 V, float s) {
     float a = max(object.material.x * object.material.x, 1e-4);
     float a2 = a * a;
     float NoV = max(dot(N, V), 1e-4);
-    for (int i = 0; i < frame.counts.x; ++i) {
+    for (int i = 0; i < LIGHT_COUNT; ++i) {
         vec3 L;
         vec3 E = light_irradiance(i, P, Ngeom, L);
         float NoL = dot(N, L);

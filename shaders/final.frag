@@ -1,8 +1,10 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Camera pass: diffuse radiance from the blurred levels (or evaluated locally), post-scatter
+// Camera pass: diffuse radiance from the blurred levels plus the unblurred term, post-scatter
 // albedo and Fresnel at exit, plus the specular layer, into linear HDR.
 //   M(x) = w_0 E(x) + sum_k w_k (G(v_k) * E)(x)       exitance from the Gaussian sum
+// w_0 collects the Gaussians narrower than a texel; its E(x) is evaluated here, at the pixel, so
+// the finest detail is not limited by the irradiance texture (which only feeds the blur chain).
 #include "common.glsl"
 
 layout(location = 0) in vec3 in_world;
@@ -20,14 +22,10 @@ void main() {
     float s = specular_scale(in_uv);
     vec3 albedo = surface_albedo(in_uv);
     float mix_pre = object.albedo.w;
-    vec3 M;
-    if (DIFFUSE_TEXTURE_SPACE != 0) {
-        M = object.unblurred_weight.rgb * unpremultiply(texture(irradiance_tex, in_uv));
+    vec3 M = object.unblurred_weight.rgb * pow_safe(albedo, mix_pre) * transmitted_irradiance(in_world, N, Ng, s);
+    if (DIFFUSE_TEXTURE_SPACE != 0)
         for (int k = 0; k < LEVEL_COUNT; ++k)
             M += object.level_weight[k].rgb * unpremultiply(texture(level_tex[k], in_uv));
-    } else {
-        M = object.unblurred_weight.rgb * pow_safe(albedo, mix_pre) * transmitted_irradiance(in_world, N, Ng, s);
-    }
     if (OUTPUT_EXITANCE != 0) {  // texture-space exitance leaving the surface, for energy checks
         out_color = vec4(pow_safe(albedo, 1.0 - mix_pre) * M, 1.0);
         return;

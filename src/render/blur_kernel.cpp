@@ -46,6 +46,25 @@ std::vector<BlurTap> make_blur_taps(double variance_mm2, double spacing_mm, int 
     return taps;
 }
 
+std::vector<BlurTap> pair_for_bilinear(const std::vector<BlurTap>& taps) {
+    const int n = int(taps.size()) / 2;  // taps[n] is the centre
+    std::vector<BlurTap> out;
+    auto pair = [&](int a, int b) {
+        const float w = taps[a].weight + taps[b].weight;
+        if (w <= 0) return;
+        out.push_back({(taps[a].offset_mm * taps[a].weight + taps[b].offset_mm * taps[b].weight) / w, w});
+    };
+    out.push_back(taps[n]);
+    for (int side : {-1, 1})
+        for (int j = 1; j <= n; j += 2) {
+            if (j + 1 <= n)
+                pair(n + side * j, n + side * (j + 1));
+            else
+                out.push_back(taps[n + side * j]);  // odd half-width: the outermost tap stays alone
+        }
+    return out;
+}
+
 double tap_variance(const std::vector<BlurTap>& taps) {
     double sw = 0, swx2 = 0;
     for (const auto& t : taps) {

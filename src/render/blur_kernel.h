@@ -17,6 +17,14 @@ struct BlurTap {
 // exactly, whatever the spacing. n = ceil(3 sigma / spacing), at least 1, at most max_half_taps.
 std::vector<BlurTap> make_blur_taps(double variance_mm2, double spacing_mm, int max_half_taps);
 
+// Halves the fetches of a kernel whose taps sit at whole texels (offsets i * spacing_mm): each
+// pair of neighbouring taps (j, j+1) becomes one bilinear fetch at their weighted centroid with
+// their summed weight, which returns exactly w_j t_j + w_{j+1} t_{j+1} when the fetch lands
+// between texel centres (Rakos 2010, "Efficient Gaussian blur with linear sampling"). The centre
+// tap stays alone. Under stretch correction the positions are scaled per texel, so the identity
+// holds where the local stretch equals the atlas' typical one and approximately elsewhere.
+std::vector<BlurTap> pair_for_bilinear(const std::vector<BlurTap>& taps);
+
 // Variance of a tap set (sum w x^2 / sum w), for tests and --explain.
 double tap_variance(const std::vector<BlurTap>& taps);
 

@@ -15,9 +15,13 @@ constexpr uint32_t kMaxIrradianceSize = 2048;  // 32 MiB per RGBA16F level; beyo
 constexpr uint32_t kMinLevelSize = 32;
 constexpr uint32_t kStaticStretchSize = 1024;  // made once, sampled bilinearly at any level size
 // A level is stored at the coarsest resolution whose texel is at most sigma / kTexelsPerSigma of
-// that level's (total) Gaussian: a Gaussian of two texels' sigma is smooth under bilinear lookup.
-constexpr double kTexelsPerSigma = 2.0;
-constexpr int kMaxHalfTaps = 15;               // matches MAX_TAPS = 31 in shaders/blur.frag
+// that level's (total) Gaussian: at 1.5 texels per sigma, bilinear lookup of a blurred sharp edge
+// errs by at most h^2/8 |f''| = 0.242 / (8 * 1.5^2) = 1.3 % of the level's weight.
+constexpr double kTexelsPerSigma = 1.5;
+constexpr int kMaxHalfTaps = 15;
+// The texture carries only Gaussians at least a texel wide (the narrower ones are evaluated at the
+// pixel in the camera pass), so half a texel per pixel keeps every blurred level at >= 2 pixels.
+constexpr double kTexelsPerPixel = 0.5;               // matches MAX_TAPS = 31 in shaders/blur.frag
 
 uint32_t round_pow2(double x) {
     return uint32_t(1) << int(std::lround(std::log2(std::max(x, 1.0))));
@@ -165,15 +169,16 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         op.texture_space = true;
 
         // Irradiance size: pinned, or matched to the object's pixel density on screen. A surface
-        // patch facing the camera at the bounding sphere's distance gets about one texel per
-        // pixel: N^2 = area_mm2 * (r_px / R_mm)^2 / uv_coverage.
+        // patch facing the camera at the bounding sphere's distance gets kTexelsPerPixel texels
+        // per pixel along each axis: N^2 = area_mm2 * (kTexelsPerPixel r_px / R_mm)^2 / uv_coverage.
         const double r_px = screen_radius_px(scene.camera, options, st.center, st.radius);
         const double radius_mm = st.radius / obj.world_units_per_mm;
         if (options.irradiance_size) {
             op.irradiance_size = options.irradiance_size;
             op.size_why = "pinned by --irradiance-size";
         } else {
-            const double n = std::sqrt(st.surface_area_mm2 / std::max(st.uv_coverage, 1e-3)) * r_px / radius_mm;
+            const double n =
+                std::sqrt(st.surface_area_mm2 / std::max(st.uv_coverage, 1e-3)) * kTexelsPerPixel * r_px / radius_mm;
             op.irradiance_size = std::clamp(round_pow2(n), kMinIrradianceSize, kMaxIrradianceSize);
             op.size_why = "screen footprint: radius " + fmt(r_px, 4) + " px needs about " + fmt(n, 4) +
                           " texels across (nearest power of two, clamped to " + std::to_string(kMinIrradianceSize) +
@@ -204,15 +209,8 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             plan.passes.push_back(d);
         }
 
-        PlannedPass irr{PassKind::Irradiance, "irradiance" + tag};
-        irr.object = oi;
-        irr.width = irr.height = N;
-        irr.reads = shadow_reads;
-        irr.writes = {irradiance_name(obj)};
-        irr.why = op.size_why;
-        plan.passes.push_back(irr);
-
         // Gaussian chain: level k = blur(level k-1, v_k - v_{k-1}), since G(a) * G(b) = G(a + b).
+        const size_t first_blur_pass = plan.passes.size();
         double prev_var = 0;
         uint32_t prev_size = N;
         std::string prev = irradiance_name(obj);
@@ -239,7 +237,8 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             lv.size = std::clamp(ceil_pow2(N * op.texel_mm * kTexelsPerSigma / sigma), std::min(kMinLevelSize, prev_size),
                                  prev_size);
             const double level_texel = texel_mm_at(lv.size);
-            auto taps = make_blur_taps(lv.increment_mm2, level_texel, kMaxHalfTaps);
+            const auto texel_taps = make_blur_taps(lv.increment_mm2, level_texel, kMaxHalfTaps);
+            const auto taps = pair_for_bilinear(texel_taps);
             lv.taps = int(taps.size());
             const int level = int(op.levels.size());
             const std::string size_note = lv.size == N ? "full resolution" : "reduced to " + std::to_string(lv.size) +
@@ -252,8 +251,8 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                 b.width = b.height = lv.size;
                 b.reads = {kind == PassKind::BlurU ? prev : blur_temp_name(obj, level), stretch_name(obj)};
                 b.writes = {kind == PassKind::BlurU ? blur_temp_name(obj, level) : level_name(obj, level)};
-                b.why = gname + ": adds " + fmt(lv.increment_mm2) + " mm^2 with " + std::to_string(taps.size()) +
-                        " taps, " + size_note;
+                b.why = gname + ": adds " + fmt(lv.increment_mm2) + " mm^2, " + std::to_string(texel_taps.size()) +
+                        "-texel kernel in " + std::to_string(taps.size()) + " bilinear fetches, " + size_note;
                 b.taps = taps;
                 plan.passes.push_back(b);
             }
@@ -262,11 +261,24 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             prev_size = lv.size;
             prev = level_name(obj, level);
         }
+        // The irradiance texture only feeds the chain: without a blurred level it is not needed.
+        if (op.levels.empty()) {
+            plan.left_out.push_back({"irradiance" + tag, "no Gaussian is wider than a texel: all diffuse light is "
+                                                         "evaluated at the pixel"});
+        } else {
+            PlannedPass irr{PassKind::Irradiance, "irradiance" + tag};
+            irr.object = oi;
+            irr.width = irr.height = N;
+            irr.reads = shadow_reads;
+            irr.writes = {irradiance_name(obj)};
+            irr.why = op.size_why;
+            plan.passes.insert(plan.passes.begin() + first_blur_pass, irr);
+        }
         if (options.exitance_pass) {
             PlannedPass e{PassKind::Exitance, "exitance" + tag};
             e.object = oi;
             e.width = e.height = N;
-            e.reads = {irradiance_name(obj)};
+            e.reads = shadow_reads;
             for (int l = 0; l < int(op.levels.size()); ++l) e.reads.push_back(level_name(obj, l));
             e.writes = {exitance_name(obj)};
             e.why = "requested: diffuse exitance in texture space (energy checks, --dump-passes)";
@@ -283,7 +295,6 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
     for (const auto& op : plan.objects) {
         if (!op.texture_space) continue;
         const Object& obj = scene.objects[op.object];
-        fin.reads.push_back(irradiance_name(obj));
         for (int l = 0; l < int(op.levels.size()); ++l) fin.reads.push_back(level_name(obj, l));
     }
     fin.writes = {"hdr", "depth"};

@@ -167,7 +167,6 @@ Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
         {3, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},
         {4, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},
         {5, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, uint32_t(kMaxLights)},
-        {6, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},
         {7, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, uint32_t(kMaxLevels)},
     };
     p->mesh_set = gpu::make_descriptor_set_layout(ctx, mesh_bindings_desc);
@@ -340,7 +339,6 @@ VkDescriptorSet Renderer::object_set(const FramePlan& plan, int oi, bool with_le
     const ObjectPlan& op = plan.objects[oi];
     const Object& obj = scene_.objects[oi];
     const bool levels = with_levels && op.texture_space;
-    gpu::write_image(ctx_, set, 6, 0, levels ? image(irradiance_name(obj)).view() : P.black->view(), P.linear_border);
     for (int k = 0; k < kMaxLevels; ++k) {
         VkImageView v = levels && k < int(op.levels.size()) ? image(level_name(obj, k)).view() : P.black->view();
         gpu::write_image(ctx_, set, 7, k, v, P.linear_border);
@@ -410,6 +408,12 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
         sc.set(5, level_count);
         sc.set(6, plan.options.specular && m.specular_intensity > 0 ? 1 : 0);
         sc.set(7, exitance ? 1 : 0);
+        sc.set(8, int(scene_.lights.size()));
+        for (int l = 0; l < kMaxLights; ++l) {
+            const auto& sl = plan.shadowed_lights;
+            const auto it = std::find(sl.begin(), sl.end(), l);
+            sc.set(uint32_t(9 + l), it == sl.end() ? -1 : int(it - sl.begin()));
+        }
         return sc;
     };
     auto spec_key = [](const gpu::SpecializationConstants& sc) {
@@ -537,7 +541,13 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
                 push.use_stretch_map = plan.options.stretch_correction ? 1 : 0;
                 if (!plan.options.stretch_correction)  // one isotropic scale for the whole atlas
                     push.constant_stretch = glm::vec2(float(std::sqrt(st.mm_per_uv_u * st.mm_per_uv_v)));
-                pipe = pipeline_for("blur", [&] { return post_desc(spv(blur_frag_spv), kColorFormat); });
+                // The tap count is a specialisation constant: a loop of fixed length is unrolled,
+                // which lavapipe runs 2.6x faster than the same loop bounded by a push constant.
+                pipe = pipeline_for("blur" + std::to_string(push.tap_count), [&] {
+                    auto d = post_desc(spv(blur_frag_spv), kColorFormat);
+                    d.specialization.set(0, push.tap_count);
+                    return d;
+                });
                 set = post_set(image(pass.reads[0]).view(), P.linear_border, image(pass.reads[1]).view(), tap_block);
                 ++tap_block;
             }

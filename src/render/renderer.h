@@ -53,6 +53,11 @@ public:
     const std::vector<ObjectStats>& stats() const { return stats_; }
     const Scene& scene() const { return scene_; }
 
+    // Viewer: camera and light edits between frames. plan() and record() read both from the
+    // scene each frame, so nothing else needs rebuilding.
+    void set_camera(const Camera& camera) { scene_.camera = camera; }
+    void set_light(size_t index, const Light& light) { scene_.lights.at(index) = light; }
+
 private:
     struct GpuObject;
     struct Pipelines;

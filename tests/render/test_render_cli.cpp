@@ -35,7 +35,8 @@ protected:
     // Runs skin-capture and checks: exit 1, one line of output, starting with the program's
     // error prefix and containing `needle`.
     void expect_error(const std::string& args, const std::string& needle, const std::string& env = "") {
-        const auto r = run_command(env + " " + SKIN_CAPTURE + " --size 64x48 --out " + (dir_ / "out.png").string() + " " + args);
+        const std::string size = args.find("--size") == std::string::npos ? " --size 64x48" : "";
+        const auto r = run_command(env + " " + SKIN_CAPTURE + size + " --out " + (dir_ / "out.png").string() + " " + args);
         EXPECT_EQ(r.exit_code, 1) << r.output;
         std::string text = r.output;
         while (!text.empty() && text.back() == '\n') text.pop_back();
@@ -89,7 +90,7 @@ TEST_F(CaptureBadInput, NegativeWeight) {
 TEST_F(CaptureBadInput, InfiniteVariance) {
     // 1e999 overflows a double: JSON has no Inf literal, this is how one arrives.
     scene_["objects"][0]["material"]["profile"] = write_profile(R"([{"variance_mm2": 1e999, "weights": [1, 1, 1]}])").string();
-    expect_error("--scene " + write_scene().string(), "variance_mm2");
+    expect_error("--scene " + write_scene().string(), "number overflow");
 }
 
 TEST_F(CaptureBadInput, NaNCoefficient) {
@@ -124,12 +125,12 @@ TEST(Capture, DefaultSceneRendersWithoutValidationMessagesAndPrintsTimings) {
     const fs::path out = fs::path(SKIN_TEST_OUTPUT) / "capture-default.png";
     const fs::path exr = fs::path(SKIN_TEST_OUTPUT) / "capture-default.exr";
     fs::create_directories(out.parent_path());
-    const auto r = run_command(std::string(SKIN_CAPTURE) + " --validation --size 160x120 --bench 2 --json --out " +
+    const auto r = run_command(std::string(SKIN_CAPTURE) + " --validation --size 160x120 --irradiance-size 512 --bench 2 --json --out " +
                                out.string() + " --exr " + exr.string());
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const auto j = nlohmann::json::parse(r.output.substr(r.output.find('{')));
     EXPECT_EQ(j["frames_timed"], 1);
-    EXPECT_GE(j["passes"].size(), 4u);
+    EXPECT_GE(j["passes"].size(), 6u);  // shadow, irradiance, >= 2 blur passes, final, tonemap
     EXPECT_TRUE(fs::exists(out));
     EXPECT_TRUE(fs::exists(exr));
 }

@@ -1,6 +1,7 @@
 // Golden images of the default scene (texture-space on and off), rendered by skin-capture with
 // validation on. On failure the actual and a diff image are written to build/test-output/golden/.
 // Re-baseline: tools/rebaseline-goldens.sh
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -34,6 +35,32 @@ std::vector<std::pair<std::string, std::string>> golden_cases() {
 
 class Golden : public ::testing::TestWithParam<std::pair<std::string, std::string>> {};
 
+struct Comparison {
+    size_t failing = 0;
+    int worst = 0;
+    double fraction = 0;
+    render::ImageRgba8 diff;  // white where equal, grey where within tolerance, red where failing
+};
+
+Comparison compare(const render::ImageRgba8& got, const render::ImageRgba8& expected) {
+    Comparison r;
+    r.diff = {got.width, got.height, std::vector<uint8_t>(got.rgba.size(), 255)};
+    for (size_t p = 0; p < size_t(got.width) * got.height; ++p) {
+        int d = 0;
+        for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(int(got.rgba[4 * p + c]) - int(expected.rgba[4 * p + c])));
+        r.worst = std::max(r.worst, d);
+        if (d > kMaxChannelDiff) {
+            ++r.failing;
+            r.diff.rgba[4 * p] = 255;
+            r.diff.rgba[4 * p + 1] = r.diff.rgba[4 * p + 2] = 0;
+        } else if (d > 0) {
+            r.diff.rgba[4 * p] = r.diff.rgba[4 * p + 1] = r.diff.rgba[4 * p + 2] = uint8_t(255 - 40 * d);
+        }
+    }
+    r.fraction = double(r.failing) / (double(got.width) * got.height);
+    return r;
+}
+
 }  // namespace
 
 TEST(GoldenCases, ListIsNotEmpty) { EXPECT_GE(golden_cases().size(), 2u); }
@@ -53,25 +80,22 @@ TEST_P(Golden, MatchesWithinTolerance) {
     ASSERT_EQ(got.width, expected.width);
     ASSERT_EQ(got.height, expected.height);
 
-    render::ImageRgba8 diff{got.width, got.height, std::vector<uint8_t>(got.rgba.size(), 255)};
-    size_t failing = 0, worst = 0;
-    for (size_t p = 0; p < size_t(got.width) * got.height; ++p) {
-        int d = 0;
-        for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(int(got.rgba[4 * p + c]) - int(expected.rgba[4 * p + c])));
-        worst = std::max(worst, size_t(d));
-        if (d > kMaxChannelDiff) {
-            ++failing;
-            diff.rgba[4 * p] = 255;
-            diff.rgba[4 * p + 1] = diff.rgba[4 * p + 2] = 0;  // red where the tolerance fails
-        } else if (d > 0) {
-            diff.rgba[4 * p] = diff.rgba[4 * p + 1] = diff.rgba[4 * p + 2] = uint8_t(255 - 40 * d);
-        }
-    }
-    const double fraction = double(failing) / (double(got.width) * got.height);
-    if (fraction > kMaxFailingFraction) render::write_png(out_dir / (name + "-diff.png"), diff);
-    EXPECT_LE(fraction, kMaxFailingFraction) << name << ": " << failing << " pixels differ by more than "
-                                             << kMaxChannelDiff << "/255 (worst " << worst << "); actual and diff in "
-                                             << out_dir;
+    const Comparison c = compare(got, expected);
+    if (c.fraction > kMaxFailingFraction) render::write_png(out_dir / (name + "-diff.png"), c.diff);
+    std::printf("%s: worst channel difference %d/255, %zu pixels over %d/255\n", name.c_str(), c.worst, c.failing,
+                kMaxChannelDiff);
+    EXPECT_LE(c.fraction, kMaxFailingFraction) << name << ": " << c.failing << " pixels differ by more than "
+                                               << kMaxChannelDiff << "/255 (worst " << c.worst
+                                               << "); actual and diff in " << out_dir;
+}
+
+// The tolerance must be able to tell subsurface scattering on from off: otherwise the goldens
+// could not catch a broken blur chain.
+TEST(GoldenCases, ToleranceSeparatesTextureSpaceFromOff) {
+    const fs::path dir = fs::path(SKIN_SOURCE_DIR) / "tests/golden";
+    const auto c = compare(render::read_png(dir / "default-texture.png"), render::read_png(dir / "default-off.png"));
+    std::printf("texture vs off goldens: %.3f %% of pixels over %d/255\n", 100 * c.fraction, kMaxChannelDiff);
+    EXPECT_GT(c.fraction, 10 * kMaxFailingFraction);
 }
 
 INSTANTIATE_TEST_SUITE_P(DefaultScene, Golden, ::testing::ValuesIn(golden_cases()),

@@ -53,7 +53,9 @@ TEST_F(GpuTest, SceneWithoutShadowsRunsNoShadowPass) {
     const auto scene = render::load_scene_file(std::string(SKIN_SOURCE_DIR) + "/assets/scenes/no-shadows.json");
     for (const auto& l : scene.lights) ASSERT_FALSE(l.cast_shadows) << "fixture must cast no shadows";
     render::Renderer r(context(), scene);
-    const auto plan = r.plan(small());
+    auto o = small();
+    o.irradiance_size = 512;  // a small frame alone would make every Gaussian sub-texel
+    const auto plan = r.plan(o);
     EXPECT_FALSE(has_pass(plan, "shadow"));
     EXPECT_TRUE(left_out(plan, "shadow"));
     EXPECT_TRUE(has_pass(plan, "irradiance"));
@@ -109,6 +111,24 @@ TEST_F(GpuTest, StaticStretchMapIsMadeOnceAndMethodOffSkipsTheChain) {
     const auto plan_off = r.plan(off);
     for (const char* k : {"stretch", "irradiance", "blur"}) EXPECT_FALSE(has_pass(plan_off, k)) << k;
     expect_runs_exactly_the_plan(r, plan_off);
+}
+
+TEST_F(GpuTest, AllSubTexelProfileRunsNoIrradiancePass) {
+    // At a tiny footprint every Gaussian of the skin profile is narrower than a texel: the whole
+    // diffuse term is evaluated at the pixel, and no texture-space pass but the stretch map runs.
+    const auto scene = render::default_scene();
+    render::Renderer r(context(), scene);
+    auto o = small();
+    o.width = 64;
+    o.height = 48;
+    const auto plan = r.plan(o);
+    ASSERT_TRUE(plan.objects[0].texture_space);
+    EXPECT_TRUE(plan.objects[0].levels.empty());
+    EXPECT_FALSE(has_pass(plan, "irradiance"));
+    EXPECT_FALSE(has_pass(plan, "blur"));
+    EXPECT_TRUE(left_out(plan, "irradiance[bust]"));
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(plan.objects[0].unblurred_weight[c], 1.0, 1e-9);
+    expect_runs_exactly_the_plan(r, plan);
 }
 
 TEST_F(GpuTest, IrradianceSizeFollowsScreenFootprintUnlessPinned) {

@@ -17,13 +17,13 @@ for i in 1 2 3 4 5; do "$EXE" fit --preset skin3 --gaussians 6 --out "$TMP/p.jso
 /usr/bin/time -f "  skin3 end to end (profile + fit + JSON): %e s wall" "$EXE" fit --preset skin3 --gaussians 6 --out "$TMP/p.json" >/dev/null
 echo "== Monte Carlo photons per second (half-space, eta 1, mu0 1, g 0) =="
 for a in 0.5 0.9 0.99 0.999; do
-  "$EXE" mc --albedo $a --samples 400000 --seed 1 --json | python3 -c "import json,sys; j=json.load(sys.stdin); print('  albedo %-6s %9.3g photons/s  (%.1f scattering events per photon)' % ('$a', j['samples_per_second'], j['mean_scattering_events']))"
+  "$EXE" mc --albedo $a --samples 400000 --seed 1 --json | "${PYTHON:-/usr/bin/python3}" -c "import json,sys; j=json.load(sys.stdin); print('  albedo %-6s %9.3g photons/s  (%.1f scattering events per photon)' % ('$a', j['samples_per_second'], j['mean_scattering_events']))"
 done
 echo "== Monte Carlo time to 1 % standard error at albedo 0.99 =="
 N=500
 while :; do
   out=$("$EXE" mc --albedo 0.99 --samples $N --seed 1 --json)
-  done_=$(echo "$out" | python3 -c "import json,sys; j=json.load(sys.stdin); r=j['standard_error']/j['total_reflectance']; print('yes %.4f %.4f %.4f %g' % (r, j['total_reflectance'], j['seconds'], j['samples']) if r<=0.01 else 'no')")
+  done_=$(echo "$out" | "${PYTHON:-/usr/bin/python3}" -c "import json,sys; j=json.load(sys.stdin); r=j['standard_error']/j['total_reflectance']; print('yes %.4f %.4f %.4f %g' % (r, j['total_reflectance'], j['seconds'], j['samples']) if r<=0.01 else 'no')")
   if [[ $done_ == yes* ]]; then
     read -r _ rel R secs n <<<"$done_"
     echo "  reached se/R = $rel (R = $R) with $n photons in $secs s"

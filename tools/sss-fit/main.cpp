@@ -172,7 +172,7 @@ std::string script_path() {
 
 // Calls the matplotlib helper; never fails the command (prints why it skipped).
 void run_plot(const std::string& kind, const std::string& csv, const std::string& png, const std::string& title) {
-    const std::string cmd = "python3 '" + script_path() + "' " + kind + " '" + csv + "' '" + png + "' '" + title + "'";
+    const std::string cmd = std::string("'") + SSS_FIT_PYTHON + "' '" + script_path() + "' " + kind + " '" + csv + "' '" + png + "' '" + title + "'";
     const int rc = std::system(cmd.c_str());
     if (rc != 0) std::cerr << "sss-fit: plot skipped (" << png << "): needs python3 with matplotlib (see message above)\n";
     else std::cerr << "sss-fit: wrote " << png << "\n";
