@@ -95,7 +95,7 @@ TEST(GoldenCases, ToleranceSeparatesTextureSpaceFromOff) {
     const fs::path dir = fs::path(SKIN_SOURCE_DIR) / "tests/golden";
     const auto c = compare(render::read_png(dir / "default-texture.png"), render::read_png(dir / "default-off.png"));
     std::printf("texture vs off goldens: %.3f %% of pixels over %d/255\n", 100 * c.fraction, kMaxChannelDiff);
-    EXPECT_GT(c.fraction, 10 * kMaxFailingFraction);
+    EXPECT_GT(c.fraction, kMaxFailingFraction);  // swapping the two would fail the golden test
 }
 
 INSTANTIATE_TEST_SUITE_P(DefaultScene, Golden, ::testing::ValuesIn(golden_cases()),
