@@ -43,7 +43,8 @@ layout(set = 0, binding = 0) uniform FrameBlock {
 layout(set = 0, binding = 1) uniform ObjectBlock {
     mat4 model;
     mat4 normal_matrix;
-    vec4 albedo;            // rgb linear (when no texture), w = pre-scatter mix
+    vec4 pre_albedo;        // rgb = albedo^mix (untextured, computed on the CPU), w = pre-scatter mix
+    vec4 post_albedo;       // rgb = albedo^(1 - mix)
     vec4 material;          // x roughness, y specular intensity, z eta, w F_dr(eta) (exact, from the CPU)
     vec4 misc;              // x = mm per world unit
     vec4 unblurred_weight;  // rgb: weight of the unblurred irradiance (local diffuse: total reflectance)
@@ -71,9 +72,15 @@ float fresnel_dielectric(float eta, float cos_i) {
 // pow with pow(x, 0) = 1 also for x = 0 (GLSL leaves that undefined).
 vec3 pow_safe(vec3 x, float e) { return e == 0.0 ? vec3(1.0) : pow(max(x, vec3(0.0)), vec3(e)); }
 
-vec3 surface_albedo(vec2 uv) {
-    if (HAS_ALBEDO_TEX != 0) return texture(albedo_tex, uv).rgb;
-    return object.albedo.rgb;
+// Pre-scatter albedo^mix multiplies the light entering; post-scatter albedo^(1 - mix) the light
+// leaving (d'Eon & Luebke 2007). Untextured materials get both from the CPU.
+vec3 pre_scatter_albedo(vec2 uv) {
+    if (HAS_ALBEDO_TEX != 0) return pow_safe(texture(albedo_tex, uv).rgb, object.pre_albedo.w);
+    return object.pre_albedo.rgb;
+}
+vec3 post_scatter_albedo(vec2 uv) {
+    if (HAS_ALBEDO_TEX != 0) return pow_safe(texture(albedo_tex, uv).rgb, 1.0 - object.pre_albedo.w);
+    return object.post_albedo.rgb;
 }
 
 float specular_scale(vec2 uv) {

@@ -20,17 +20,15 @@ void main() {
     vec3 N = shading_normal(in_normal, in_tangent, in_uv);
     vec3 V = normalize(frame.camera_position.xyz - in_world);
     float s = specular_scale(in_uv);
-    vec3 albedo = surface_albedo(in_uv);
-    float mix_pre = object.albedo.w;
-    vec3 M = object.unblurred_weight.rgb * pow_safe(albedo, mix_pre) * transmitted_irradiance(in_world, N, Ng, s);
+    vec3 M = object.unblurred_weight.rgb * pre_scatter_albedo(in_uv) * transmitted_irradiance(in_world, N, Ng, s);
     if (DIFFUSE_TEXTURE_SPACE != 0)
         for (int k = 0; k < LEVEL_COUNT; ++k)
             M += object.level_weight[k].rgb * unpremultiply(texture(level_tex[k], in_uv));
     if (OUTPUT_EXITANCE != 0) {  // texture-space exitance leaving the surface, for energy checks
-        out_color = vec4(pow_safe(albedo, 1.0 - mix_pre) * M, 1.0);
+        out_color = vec4(post_scatter_albedo(in_uv) * M, 1.0);
         return;
     }
-    vec3 color = pow_safe(albedo, 1.0 - mix_pre) * diffuse_radiance(M, dot(N, V), s);
+    vec3 color = post_scatter_albedo(in_uv) * diffuse_radiance(M, dot(N, V), s);
     color += specular_radiance(in_world, N, Ng, V, s);
     out_color = vec4(color, 1.0);
 }

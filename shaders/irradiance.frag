@@ -16,5 +16,5 @@ void main() {
     vec3 N = shading_normal(in_normal, in_tangent, in_uv);
     float s = specular_scale(in_uv);
     vec3 E = transmitted_irradiance(in_world, N, Ng, s);
-    out_irradiance = vec4(E * pow_safe(surface_albedo(in_uv), object.albedo.w), 1.0);
+    out_irradiance = vec4(E * pre_scatter_albedo(in_uv), 1.0);
 }

@@ -787,15 +787,7 @@ void Viewer::record_frame(uint32_t index, const render::FramePlan& plan, bool ca
         region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
         region.imageExtent = {te.width, te.height, 1};
         vkCmdCopyImageToBuffer(cmd_, target, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, window_readback_->get(), 1, &region);
-        VkMemoryBarrier2 to_host{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-        to_host.srcStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
-        to_host.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-        to_host.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
-        to_host.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
-        VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-        dep.memoryBarrierCount = 1;
-        dep.pMemoryBarriers = &to_host;
-        vkCmdPipelineBarrier2(cmd_, &dep);
+        gpu::copy_to_host_barrier(cmd_);
         layout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
         stage = VK_PIPELINE_STAGE_2_COPY_BIT;
         access = 0;

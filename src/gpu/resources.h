@@ -65,6 +65,9 @@ private:
 Unique<VkSampler> make_sampler(const Context& ctx, VkFilter filter, VkSamplerAddressMode address,
                                bool compare_depth = false);
 
+// Makes transfer writes (image-to-buffer copies) visible to host reads after the fence.
+void copy_to_host_barrier(VkCommandBuffer cmd);
+
 // Uploads tightly packed pixels (all of mip 0) and leaves the image ready for sampling.
 void upload_image(const Context& ctx, Image& image, const void* pixels, size_t bytes);
 

@@ -7,39 +7,54 @@ namespace render {
 
 namespace {
 
-// Discrete variance of weights exp(-x_i^2 / 2 s^2) at x_i = i h, |i| <= n.
-double sampled_variance(double s, double h, int n) {
+// Tap positions x_i = (i + shift) h for the symmetric kernel: shift 0 (centre tap, |i| <= n) or
+// 1/2 (i = -n .. n-1).
+std::vector<double> positions(double h, int n, bool half_offset) {
+    std::vector<double> x;
+    if (half_offset)
+        for (int i = -n; i < n; ++i) x.push_back((i + 0.5) * h);
+    else
+        for (int i = -n; i <= n; ++i) x.push_back(i * h);
+    return x;
+}
+
+// Discrete variance of weights exp(-x^2 / 2 s^2) at the positions.
+double sampled_variance(double s, const std::vector<double>& x) {
     double sw = 0, swx2 = 0;
-    for (int i = -n; i <= n; ++i) {
-        const double x = i * h;
-        const double w = std::exp(-x * x / (2 * s * s));
+    for (double xi : x) {
+        const double w = std::exp(-xi * xi / (2 * s * s));
         sw += w;
-        swx2 += w * x * x;
+        swx2 += w * xi * xi;
     }
     return swx2 / sw;
 }
 
 }  // namespace
 
-std::vector<BlurTap> make_blur_taps(double variance_mm2, double spacing_mm, int max_half_taps) {
+std::vector<BlurTap> make_blur_taps(double variance_mm2, double spacing_mm, int max_half_taps,
+                                    double half_width_sigmas, bool half_offset) {
     const double sigma = std::sqrt(variance_mm2);
-    const int n = std::clamp(int(std::ceil(3.0 * sigma / spacing_mm)), 1, max_half_taps);
-    // The discrete variance grows monotonically with s from 0 (s -> 0) towards the variance of
-    // uniform weights (s -> inf); bisect on log s for the target.
-    const double reachable = sampled_variance(1e6 * (n * spacing_mm + sigma), spacing_mm, n);
-    const double target = std::min(variance_mm2, 0.999 * reachable);
-    double lo = 1e-6 * spacing_mm, hi = 1e6 * (n * spacing_mm + sigma);
+    const int n = std::clamp(int(std::ceil(half_width_sigmas * sigma / spacing_mm - (half_offset ? 0.5 : 0.0))), 1,
+                             max_half_taps);
+    const auto x = positions(spacing_mm, n, half_offset);
+    // The discrete variance grows monotonically with s, from its smallest value (0, or h^2/4 with
+    // half offsets) as s -> 0 to that of uniform weights as s -> inf; bisect on log s. A target
+    // outside that range is clamped (the explain text reports the kernel's actual variance).
+    const double big = 1e6 * (n * spacing_mm + sigma), small = 1e-6 * spacing_mm;
+    const double least = half_offset ? 0.25 * spacing_mm * spacing_mm : 0.0;  // limit s -> 0 (no underflow)
+    const double target = std::clamp(variance_mm2, 1.001 * least, 0.999 * sampled_variance(big, x));
+    double lo = small, hi = big;
     for (int it = 0; it < 200; ++it) {
         const double mid = std::sqrt(lo * hi);
-        (sampled_variance(mid, spacing_mm, n) < target ? lo : hi) = mid;
+        const double v = sampled_variance(mid, x);
+        (std::isfinite(v) && v >= target ? hi : lo) = mid;
     }
     const double s = std::sqrt(lo * hi);
     std::vector<BlurTap> taps;
     double sum = 0;
-    for (int i = -n; i <= n; ++i) {
-        const double x = i * spacing_mm;
-        const double w = std::exp(-x * x / (2 * s * s));
-        taps.push_back({float(x), float(w)});
+    for (double xi : x) {
+        const double w = std::exp(-xi * xi / (2 * s * s));
+        taps.push_back({float(xi), float(w)});
         sum += w;
     }
     for (auto& t : taps) t.weight = float(t.weight / sum);
@@ -47,20 +62,24 @@ std::vector<BlurTap> make_blur_taps(double variance_mm2, double spacing_mm, int 
 }
 
 std::vector<BlurTap> pair_for_bilinear(const std::vector<BlurTap>& taps) {
-    const int n = int(taps.size()) / 2;  // taps[n] is the centre
-    std::vector<BlurTap> out;
-    auto pair = [&](int a, int b) {
-        const float w = taps[a].weight + taps[b].weight;
-        if (w <= 0) return;
-        out.push_back({(taps[a].offset_mm * taps[a].weight + taps[b].offset_mm * taps[b].weight) / w, w});
-    };
-    out.push_back(taps[n]);
-    for (int side : {-1, 1})
-        for (int j = 1; j <= n; j += 2) {
-            if (j + 1 <= n)
-                pair(n + side * j, n + side * (j + 1));
-            else
-                out.push_back(taps[n + side * j]);  // odd half-width: the outermost tap stays alone
+    std::vector<BlurTap> out, negative, positive;
+    for (const auto& t : taps) {
+        if (t.offset_mm == 0.0f)
+            out.push_back(t);
+        else
+            (t.offset_mm < 0 ? negative : positive).push_back(t);
+    }
+    std::reverse(negative.begin(), negative.end());  // both sides from the inside out
+    for (const auto* side : {&negative, &positive})
+        for (size_t j = 0; j < side->size(); j += 2) {
+            const BlurTap& a = (*side)[j];
+            if (j + 1 == side->size()) {
+                out.push_back(a);
+                break;
+            }
+            const BlurTap& b = (*side)[j + 1];
+            const float w = a.weight + b.weight;
+            if (w > 0) out.push_back({(a.offset_mm * a.weight + b.offset_mm * b.weight) / w, w});
         }
     return out;
 }

@@ -14,11 +14,14 @@ constexpr uint32_t kMinIrradianceSize = 128;   // below this the atlas' charts l
 constexpr uint32_t kMaxIrradianceSize = 2048;  // 32 MiB per RGBA16F level; beyond it lavapipe crawls
 constexpr uint32_t kMinLevelSize = 32;
 constexpr uint32_t kStaticStretchSize = 1024;  // made once, sampled bilinearly at any level size
-// A level is stored at the coarsest resolution whose texel is at most sigma / kTexelsPerSigma of
-// that level's (total) Gaussian: at 1.5 texels per sigma, bilinear lookup of a blurred sharp edge
-// errs by at most h^2/8 |f''| = 0.242 / (8 * 1.5^2) = 1.3 % of the level's weight.
-constexpr double kTexelsPerSigma = 1.5;
+// Whatever the error budget allows, a level's texel stays within 1.5 sigma of its Gaussian, so
+// the taps of the next level still resolve it.
+constexpr double kMaxTexelPerSigma = 1.5;
 constexpr int kMaxHalfTaps = 15;
+// Kernels end at 2.5 sigma: the 1.2 % of a 1-D Gaussian's mass beyond is folded inside by the
+// variance-matched weights (the chain's variances stay exact); 3 sigma would cost 2 more fetches
+// per pass for the first level.
+constexpr double kKernelHalfWidthSigmas = 2.5;
 // The texture carries only Gaussians at least a texel wide (the narrower ones are evaluated at the
 // pixel in the camera pass), so half a texel per pixel keeps every blurred level at >= 2 pixels.
 constexpr double kTexelsPerPixel = 0.5;               // matches MAX_TAPS = 31 in shaders/blur.frag
@@ -234,26 +237,45 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             lv.variance_mm2 = term.variance_mm2;
             lv.increment_mm2 = term.variance_mm2 - prev_var;
             lv.weight = term.weights;
-            lv.size = std::clamp(ceil_pow2(N * op.texel_mm * kTexelsPerSigma / sigma), std::min(kMinLevelSize, prev_size),
-                                 prev_size);
-            const double level_texel = texel_mm_at(lv.size);
-            const auto texel_taps = make_blur_taps(lv.increment_mm2, level_texel, kMaxHalfTaps);
-            const auto taps = pair_for_bilinear(texel_taps);
-            lv.taps = int(taps.size());
+            // Level resolution from an error budget. A level is looked up bilinearly; for a blurred
+            // sharp edge the linear-interpolation error is at most h^2/8 max|f''| = 0.242 h^2/(8 sigma^2)
+            // of the level's weight. Keeping that below budget x (channel's total reflectance)
+            // gives h <= sigma sqrt(8 budget / (0.242 share)), share = max_c w_c / W_c. So a wide or
+            // light Gaussian runs at 1/2, 1/4, ... resolution, a heavy narrow one at full.
+            double share = 0;
+            for (int c = 0; c < 3; ++c)
+                if (op.total_reflectance[c] > 0) share = std::max(share, term.weights[c] / op.total_reflectance[c]);
+            const double h_max = sigma * std::min(kMaxTexelPerSigma, std::sqrt(8.0 * options.level_error_budget /
+                                                                               (0.242 * std::max(share, 1e-12))));
+            lv.size = std::clamp(ceil_pow2(N * op.texel_mm / h_max), std::min(kMinLevelSize, prev_size), prev_size);
             const int level = int(op.levels.size());
-            const std::string size_note = lv.size == N ? "full resolution" : "reduced to " + std::to_string(lv.size) +
-                                                                                 "^2 (texel " + fmt(level_texel) +
-                                                                                 " mm <= sigma/" + fmt(kTexelsPerSigma) + ")";
+            const std::string size_note =
+                lv.size == N ? "full resolution"
+                             : "reduced to " + std::to_string(lv.size) + "^2 (texel " + fmt(texel_mm_at(lv.size)) +
+                                   " mm <= " + fmt(h_max) + " mm for a " + fmt(100 * options.level_error_budget) +
+                                   " % lookup-error budget)";
+            // Each 1-D pass downsamples only along its own axis: blur-u goes from prev_size^2 to
+            // size x prev_size, blur-v from there to size^2. Taps sit on the source's texel grid
+            // (spacing: the atlas' typical mm per source texel along that axis); when the pass
+            // halves the resolution the output sample lies on a texel boundary, so the taps are
+            // offset by half a texel and still each read whole texels.
+            const bool halves = lv.size < prev_size;
             for (PassKind kind : {PassKind::BlurU, PassKind::BlurV}) {
+                const bool u = kind == PassKind::BlurU;
+                const double spacing = (u ? st.mm_per_uv_u : st.mm_per_uv_v) / prev_size;
+                const auto texel_taps = make_blur_taps(lv.increment_mm2, spacing, kMaxHalfTaps, kKernelHalfWidthSigmas,
+                                                       halves);
                 PlannedPass b{kind, std::string(pass_kind_name(kind)) + tag + "[" + std::to_string(level) + "]"};
                 b.object = oi;
                 b.level = level;
-                b.width = b.height = lv.size;
-                b.reads = {kind == PassKind::BlurU ? prev : blur_temp_name(obj, level), stretch_name(obj)};
-                b.writes = {kind == PassKind::BlurU ? blur_temp_name(obj, level) : level_name(obj, level)};
+                b.width = lv.size;
+                b.height = u ? prev_size : lv.size;
+                b.reads = {u ? prev : blur_temp_name(obj, level), stretch_name(obj)};
+                b.writes = {u ? blur_temp_name(obj, level) : level_name(obj, level)};
+                b.taps = pair_for_bilinear(texel_taps);
                 b.why = gname + ": adds " + fmt(lv.increment_mm2) + " mm^2, " + std::to_string(texel_taps.size()) +
-                        "-texel kernel in " + std::to_string(taps.size()) + " bilinear fetches, " + size_note;
-                b.taps = taps;
+                        "-texel kernel in " + std::to_string(b.taps.size()) + " bilinear fetches, " + size_note;
+                lv.taps += int(b.taps.size());
                 plan.passes.push_back(b);
             }
             op.levels.push_back(lv);

@@ -27,6 +27,9 @@ struct RenderOptions {
     float exposure = 1.0f;
     bool floor_pass = false;         // benchmark: add a plain texelFetch copy of the irradiance
     bool exitance_pass = false;      // tests, --dump-passes: diffuse exitance M(x) in texture space
+    // Largest bilinear-lookup error a reduced-resolution level may add, as a fraction of the
+    // channel's total reflectance (see make_frame_plan).
+    double level_error_budget = 0.005;
 };
 
 // Per-object facts the plan needs, measured once from the mesh on the CPU.
@@ -62,7 +65,7 @@ struct PlannedLevel {
     double increment_mm2 = 0;       // variance added by this level's blur
     uint32_t size = 0;              // resolution of this level's textures
     sss::Rgb weight{0, 0, 0};
-    int taps = 0;
+    int taps = 0;                   // bilinear fetches per texel, both passes
 };
 
 struct ObjectPlan {

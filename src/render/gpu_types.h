@@ -28,7 +28,8 @@ struct alignas(16) FrameBlock {
 struct alignas(16) ObjectBlock {
     glm::mat4 model;
     glm::mat4 normal_matrix;
-    glm::vec4 albedo;
+    glm::vec4 pre_albedo;
+    glm::vec4 post_albedo;
     glm::vec4 material;
     glm::vec4 misc;
     glm::vec4 unblurred_weight;

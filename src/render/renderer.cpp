@@ -141,7 +141,7 @@ struct Renderer::Pipelines {
     gpu::Unique<VkPipelineLayout> mesh_layout, post_layout, shadow_layout;
     std::map<std::string, gpu::Unique<VkPipeline>> cache;
     gpu::Unique<VkDescriptorPool> pool;
-    gpu::Unique<VkSampler> linear_clamp, linear_border, nearest_clamp, shadow_compare, linear_repeat;
+    gpu::Unique<VkSampler> linear_clamp, linear_border, nearest_clamp, shadow_compare, shadow_compare_nearest, linear_repeat;
     std::unique_ptr<gpu::Image> white, black, depth_one;
     gpu::Buffer frame_uniforms, taps;
 };
@@ -185,6 +185,7 @@ Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
     p->linear_border = gpu::make_sampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER);
     p->nearest_clamp = gpu::make_sampler(ctx, VK_FILTER_NEAREST, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE);
     p->shadow_compare = gpu::make_sampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER, true);
+    p->shadow_compare_nearest = gpu::make_sampler(ctx, VK_FILTER_NEAREST, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER, true);
     p->linear_repeat = gpu::make_sampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_REPEAT);
 
     const uint8_t white[4] = {255, 255, 255, 255};
@@ -313,7 +314,10 @@ void Renderer::update_uniforms(const FramePlan& plan) {
         ObjectBlock ob{};
         ob.model = obj.model;
         ob.normal_matrix = glm::mat4(glm::transpose(glm::inverse(glm::mat3(obj.model))));
-        ob.albedo = glm::vec4(m.albedo, op.texture_space || m.profile ? m.pre_scatter_mix : 0.0f);
+        // Without a profile all albedo is applied at once (mix irrelevant: a^m a^(1-m) = a).
+        const float mix = m.profile ? m.pre_scatter_mix : 0.0f;
+        ob.pre_albedo = glm::vec4(glm::pow(m.albedo, glm::vec3(mix)), mix);
+        ob.post_albedo = glm::vec4(glm::pow(m.albedo, glm::vec3(1.0f - mix)), 0.0f);
         ob.material = glm::vec4(m.roughness, m.specular_intensity, m.eta,
                                 float(sss::diffuse_fresnel_reflectance_exact(m.eta)));
         ob.misc = glm::vec4(1.0f / obj.world_units_per_mm, 0, 0, 0);
@@ -334,7 +338,8 @@ VkDescriptorSet Renderer::object_set(const FramePlan& plan, int oi, bool with_le
     gpu::write_image(ctx_, set, 4, 0, (g.specular ? g.specular : P.white)->view(), P.linear_repeat);
     for (int s = 0; s < kMaxLights; ++s) {
         VkImageView v = s < int(plan.shadowed_lights.size()) ? image(shadow_map_name(s)).view() : P.depth_one->view();
-        gpu::write_image(ctx_, set, 5, s, v, P.shadow_compare);
+        // The irradiance only feeds blurs at least a texel wide: 2x2 PCF there is wasted work.
+        gpu::write_image(ctx_, set, 5, s, v, with_levels ? P.shadow_compare : P.shadow_compare_nearest);
     }
     const ObjectPlan& op = plan.objects[oi];
     const Object& obj = scene_.objects[oi];
