@@ -34,13 +34,18 @@ double sampled_variance(double s, const std::vector<double>& x) {
 std::vector<BlurTap> make_blur_taps(double variance_mm2, double spacing_mm, int max_half_taps,
                                     double half_width_sigmas, bool half_offset) {
     const double sigma = std::sqrt(variance_mm2);
-    const int n = std::clamp(int(std::ceil(half_width_sigmas * sigma / spacing_mm - (half_offset ? 0.5 : 0.0))), 1,
-                             max_half_taps);
+    int n = std::clamp(int(std::ceil(half_width_sigmas * sigma / spacing_mm - (half_offset ? 0.5 : 0.0))), 1,
+                       max_half_taps);
+    // Widen until uniform weights (the most spread-out kernel on these taps) exceed the target.
+    while (n < max_half_taps && sampled_variance(1e6 * (n * spacing_mm + sigma), positions(spacing_mm, n, half_offset)) <
+                                    1.2 * variance_mm2)
+        ++n;
     const auto x = positions(spacing_mm, n, half_offset);
     // The discrete variance grows monotonically with s, from its smallest value (0, or h^2/4 with
     // half offsets) as s -> 0 to that of uniform weights as s -> inf; bisect on log s. A target
     // outside that range is clamped (the explain text reports the kernel's actual variance).
-    const double big = 1e6 * (n * spacing_mm + sigma), small = 1e-6 * spacing_mm;
+    // Without a centre tap every weight underflows for s << h; 0.05 h already reaches the limit h^2/4.
+    const double big = 1e6 * (n * spacing_mm + sigma), small = (half_offset ? 0.05 : 1e-6) * spacing_mm;
     const double least = half_offset ? 0.25 * spacing_mm * spacing_mm : 0.0;  // limit s -> 0 (no underflow)
     const double target = std::clamp(variance_mm2, 1.001 * least, 0.999 * sampled_variance(big, x));
     double lo = small, hi = big;

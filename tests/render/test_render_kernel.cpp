@@ -1,0 +1,79 @@
+// Blur kernels of the Gaussian chain (CPU): exact variances, the paired bilinear fetches
+// reproduce the texel kernel exactly, and the plan's level resolutions follow the error budget.
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "render/blur_kernel.h"
+#include "render/frame_plan.h"
+#include "render/scene_loader.h"
+
+namespace {
+
+// 1-D linear interpolation of texel values t[j] (texel centres at j + 0.5) at position x.
+double lerp_sample(const std::vector<double>& t, double x) {
+    const double p = x - 0.5;
+    const int j = int(std::floor(p));
+    const double f = p - j;
+    auto at = [&](int k) { return (k >= 0 && k < int(t.size())) ? t[k] : 0.0; };
+    return (1 - f) * at(j) + f * at(j + 1);
+}
+
+}  // namespace
+
+TEST(BlurKernel, DiscreteVarianceEqualsTheIncrementExactly) {
+    for (bool half : {false, true})
+        for (double v : {0.3, 1.0, 2.76, 7.5, 30.0}) {
+            const auto taps = render::make_blur_taps(v, 1.0, 15, 2.5, half);
+            double sum = 0, mean = 0;
+            for (const auto& t : taps) sum += t.weight, mean += t.weight * t.offset_mm;
+            EXPECT_NEAR(sum, 1.0, 1e-6);
+            EXPECT_NEAR(mean, 0.0, 1e-6);
+            EXPECT_NEAR(render::tap_variance(taps), v, 1e-4 * v) << "variance " << v << " half offset " << half;
+        }
+}
+
+TEST(BlurKernel, PairedBilinearFetchesReproduceTheTexelKernel) {
+    std::mt19937 rng(6502);
+    std::uniform_real_distribution<double> u(0, 1);
+    std::vector<double> signal(64);
+    for (auto& s : signal) s = u(rng);
+    for (bool half : {false, true})
+        for (double v : {0.8, 2.0, 9.0}) {
+            const auto texel = render::make_blur_taps(v, 1.0, 15, 2.5, half);
+            const auto paired = render::pair_for_bilinear(texel);
+            EXPECT_LT(paired.size(), texel.size());
+            // Output sample at a texel centre (32.5) or, for half offsets, on a boundary (32.0).
+            const double x0 = half ? 32.0 : 32.5;
+            double direct = 0, fetched = 0;
+            for (const auto& t : texel) direct += t.weight * lerp_sample(signal, x0 + t.offset_mm);
+            for (const auto& t : paired) fetched += t.weight * lerp_sample(signal, x0 + t.offset_mm);
+            EXPECT_NEAR(fetched, direct, 1e-6) << "variance " << v << " half offset " << half;
+        }
+}
+
+TEST(FramePlanBudget, LevelResolutionFollowsTheErrorBudget) {
+    const auto scene = render::default_scene();
+    const auto stats = render::compute_scene_stats(scene);
+    render::RenderOptions o;
+    o.width = 1280;
+    o.height = 720;
+    o.irradiance_size = 1024;
+    auto sizes = [&](double budget) {
+        o.level_error_budget = budget;
+        std::vector<uint32_t> s;
+        for (const auto& lv : render::make_frame_plan(scene, stats, o, {}).objects[0].levels) s.push_back(lv.size);
+        return s;
+    };
+    const auto tight = sizes(1e-5), normal = sizes(0.005), loose = sizes(0.05);
+    ASSERT_EQ(tight.size(), normal.size());
+    for (size_t k = 0; k < tight.size(); ++k) {
+        EXPECT_GE(tight[k], normal[k]);
+        EXPECT_GE(normal[k], loose[k]);
+        if (k) EXPECT_LE(normal[k], normal[k - 1]) << "levels never grow along the chain";
+    }
+    // A tight budget keeps every level at the highest resolution the 1.5-sigma cap allows; the
+    // default budget moves the widest, lightest Gaussian (v = 7.41 mm^2, red weight 0.078) down.
+    EXPECT_LT(normal.back(), tight.back());
+}
