@@ -65,6 +65,11 @@ private:
 Unique<VkSampler> make_sampler(const Context& ctx, VkFilter filter, VkSamplerAddressMode address,
                                bool compare_depth = false);
 
+// One layout transition / memory dependency on a single-mip, single-layer image.
+void image_barrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
+                   VkPipelineStageFlags2 src_stage, VkAccessFlags2 src_access, VkPipelineStageFlags2 dst_stage,
+                   VkAccessFlags2 dst_access);
+
 // Makes transfer writes (image-to-buffer copies) visible to host reads after the fence.
 void copy_to_host_barrier(VkCommandBuffer cmd);
 

@@ -34,9 +34,11 @@ protected:
     }
     // Runs skin-capture and checks: exit 1, one line of output, starting with the program's
     // error prefix and containing `needle`.
-    void expect_error(const std::string& args, const std::string& needle, const std::string& env = "") {
+    // Validation is on, so a bad input cannot hide a Vulkan usage error either.
+    void expect_error(const std::string& args, const std::string& needle, const std::string& env = "",
+                      bool validation = true) {
         const std::string size = args.find("--size") == std::string::npos ? " --size 64x48" : "";
-        const auto r = run_command(env + " " + SKIN_CAPTURE + size + " --out " + (dir_ / "out.png").string() + " " + args);
+        const auto r = run_command(env + " " + SKIN_CAPTURE + (validation ? " --validation" : "") + size + " --out " + (dir_ / "out.png").string() + " " + args);
         EXPECT_EQ(r.exit_code, 1) << r.output;
         std::string text = r.output;
         while (!text.empty() && text.back() == '\n') text.pop_back();
@@ -116,7 +118,8 @@ TEST_F(CaptureBadInput, ZeroAreaUvTriangle) {
 }
 
 TEST_F(CaptureBadInput, NoVulkanDevice) {
-    expect_error("", "Vulkan", "VK_DRIVER_FILES=/nonexistent/icd.json VK_ICD_FILENAMES=/nonexistent/icd.json");
+    // Without validation: the loader itself reports the missing driver through the debug messenger.
+    expect_error("", "Vulkan", "VK_DRIVER_FILES=/nonexistent/icd.json VK_ICD_FILENAMES=/nonexistent/icd.json", false);
 }
 
 TEST_F(CaptureBadInput, BadFrameSize) { expect_error("--size 0x10", "--size"); }
