@@ -1,6 +1,15 @@
 # Renderer library: scene, assets, frame plan, passes. Every source file of src/render/ belongs here.
 file(GLOB RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 
+# The frame plan and blur kernels are plain CPU code: a library of their own, so the offline tool
+# can report what a profile costs the renderer without linking Vulkan.
+set(RENDER_PLAN_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/frame_plan.cpp ${CMAKE_CURRENT_SOURCE_DIR}/blur_kernel.cpp)
+list(REMOVE_ITEM RENDER_SOURCES ${RENDER_PLAN_SOURCES})
+add_library(render_plan STATIC ${RENDER_PLAN_SOURCES})
+target_include_directories(render_plan PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(render_plan PUBLIC sss glm::glm nlohmann_json::nlohmann_json)
+target_compile_definitions(render_plan PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE)
+
 # assets/scenes/*.json and assets/profiles/*.json compiled in, so default_scene() needs no files.
 file(GLOB RENDER_EMBEDDED_FILES CONFIGURE_DEPENDS
      ${CMAKE_SOURCE_DIR}/assets/scenes/*.json ${CMAKE_SOURCE_DIR}/assets/profiles/*.json)
@@ -24,7 +33,7 @@ endif()
 
 add_library(render STATIC ${RENDER_SOURCES} ${RENDER_EMBEDDED_CPP})
 target_include_directories(render PUBLIC ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(render PUBLIC sss glm::glm nlohmann_json::nlohmann_json
+target_link_libraries(render PUBLIC render_plan sss glm::glm nlohmann_json::nlohmann_json
                       OpenImageIO::OpenImageIO TinyGLTF::TinyGLTF)
 if(TARGET gpu)
   target_link_libraries(render PUBLIC gpu)

@@ -19,6 +19,7 @@
 #include "sss/model.h"
 #include "sss/montecarlo.h"
 #include "sss/profile.h"
+#include "render/frame_plan.h"
 
 #ifndef SSS_FIT_PLOT_SCRIPT
 #define SSS_FIT_PLOT_SCRIPT "plot_profile.py"
@@ -264,6 +265,10 @@ int main(int argc, char** argv) {
     int kmax = 8;
     std::string rep_csv, rep_plot;
     rep->add_option("--kmax", kmax, "largest K");
+    double rep_texel_mm = 0.25;
+    uint32_t rep_size = 1024;
+    rep->add_option("--texel-mm", rep_texel_mm, "renderer cost: irradiance texel size in mm (default 0.25)");
+    rep->add_option("--irradiance-size", rep_size, "renderer cost: irradiance texture size (default 1024)");
     rep->add_option("--csv", rep_csv, "also write the K table as CSV");
     rep->add_option("--plot", rep_plot, "PNG prefix: <prefix>-profile.png and <prefix>-error.png");
 
@@ -391,16 +396,47 @@ int main(int argc, char** argv) {
             const MaterialSpec m = ra.build(source);
             const RadialSamples s = sample_model(m);
             const auto chain = fit_gaussians_chain(s, kmax);
+            if (!(rep_texel_mm > 0) || !std::isfinite(rep_texel_mm)) throw Error("texel-mm: must be positive");
+            if (rep_size < 16 || rep_size > 8192) throw Error("irradiance-size: must be in [16, 8192]");
+            // The renderer's cost of each fit, from the renderer's own frame plan (the same rules
+            // skin-capture --explain prints): a flat atlas of rep_size^2 texels of rep_texel_mm.
+            auto renderer_cost = [&](const sss::FitResult& f) {
+                render::Scene scene;
+                render::Object o;
+                o.name = "report";
+                o.material.profile = sss::DiffusionProfile{};
+                o.material.profile->gaussians = f.terms;
+                scene.objects.push_back(o);
+                render::ObjectStats st;
+                st.mm_per_uv_u = st.mm_per_uv_v = rep_texel_mm * rep_size;
+                st.uv_coverage = 1;
+                st.surface_area_mm2 = st.mm_per_uv_u * st.mm_per_uv_v;
+                st.radius = 1;
+                render::RenderOptions opt;
+                opt.irradiance_size = rep_size;
+                const auto plan = render::make_frame_plan(scene, {st}, opt, {});
+                int passes = 0;
+                double fetches = 0;  // bilinear fetches per irradiance texel, all blur passes
+                for (const auto& p : plan.passes)
+                    if (p.kind == render::PassKind::BlurU || p.kind == render::PassKind::BlurV) {
+                        ++passes;
+                        fetches += double(p.taps.size() + 1) * p.width * p.height / (double(rep_size) * rep_size);
+                    }
+                return std::pair{passes, fetches};
+            };
             std::ostringstream csv;
-            csv << "K,e_r,e_g,e_b,fit_seconds,blur_passes,taps_per_texel\n";
+            csv << "K,e_r,e_g,e_b,fit_seconds,blur_passes,fetches_per_texel\n";
             std::cout << "Fit of the " << source["model"].get<std::string>() << " profile, metric e_c = sqrt(int r (R-G)^2 dr / int r R^2 dr)\n";
-            std::cout << " K    e_r        e_g        e_b        fit_s     passes  taps/texel  (texture space: 2 separable 1-D passes x 7 taps per Gaussian)\n";
+            std::cout << "Renderer cost from its frame plan at " << rep_size << "^2 texels of " << rep_texel_mm
+                      << " mm: 1-D blur passes, and bilinear fetches per irradiance texel over all of them (taps + stretch lookup)\n";
+            std::cout << " K    e_r        e_g        e_b        fit_s     passes  fetches/texel\n";
             for (size_t k = 0; k < chain.size(); ++k) {
                 const auto& f = chain[k];
                 const int Kk = int(k + 1);
+                const auto [passes, fetches] = renderer_cost(f);
                 std::cout << std::setw(2) << Kk << "  " << std::scientific << std::setprecision(3) << f.error[0] << "  " << f.error[1] << "  " << f.error[2] << "  "
-                          << std::fixed << std::setprecision(4) << f.seconds << "   " << std::setw(4) << 2 * Kk << "   " << std::setw(6) << 14 * Kk << "\n";
-                csv << Kk << "," << f.error[0] << "," << f.error[1] << "," << f.error[2] << "," << f.seconds << "," << 2 * Kk << "," << 14 * Kk << "\n";
+                          << std::fixed << std::setprecision(4) << f.seconds << "   " << std::setw(4) << passes << "   " << std::setw(9) << std::setprecision(2) << fetches << "\n";
+                csv << Kk << "," << f.error[0] << "," << f.error[1] << "," << f.error[2] << "," << f.seconds << "," << passes << "," << fetches << "\n";
             }
             // Models against Monte Carlo (only for homogeneous media or layer stacks).
             std::ostringstream mcsv;
