@@ -363,6 +363,8 @@ private:
 };
 
 std::string read_file(const fs::path& path) {
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) throw SceneError(path.string() + ": is a directory, not a scene file");
     std::ifstream in(path, std::ios::binary);
     if (!in) throw SceneError(path.string() + ": cannot open scene file");
     std::stringstream ss;
