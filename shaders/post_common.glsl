@@ -11,7 +11,6 @@ layout(push_constant) uniform Push {
     vec2 target_size;
     vec2 direction;          // (1, 0): along u; (0, 1): along v
     vec2 constant_stretch;   // mm per unit uv when the stretch map is not used
-    int tap_count;
     int use_stretch_map;
     float exposure;
 } pc;

@@ -44,7 +44,6 @@ struct PostPush {
     glm::vec2 target_size;
     glm::vec2 direction;
     glm::vec2 constant_stretch;
-    int tap_count;
     int use_stretch_map;
     float exposure;
 };

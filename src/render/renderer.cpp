@@ -228,6 +228,7 @@ Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
         g->specular = upload(o.material.specular_texture, false);
         g->uniforms = gpu::Buffer(ctx, sizeof(ObjectBlock), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
         objects_.push_back(std::move(g));
+        diffuse_fresnel_.push_back(float(sss::diffuse_fresnel_reflectance_exact(o.material.eta)));
     }
 }
 
@@ -284,6 +285,7 @@ void Renderer::update_uniforms(const FramePlan& plan) {
                                                    -0.5f * cam.ortho_height, 0.5f * cam.ortho_height, near, far)
                                       : glm::perspective(glm::radians(cam.fov_y_deg), aspect, near, far);
     proj[1][1] *= -1.0f;  // Vulkan's framebuffer y points down
+    light_clip_.assign(scene_.lights.size(), glm::mat4(1.0f));
     FrameBlock f{};
     f.view_proj = proj * glm::lookAt(cam.position, cam.target, cam.up);
     f.camera_position = glm::vec4(cam.position, 1);
@@ -301,7 +303,7 @@ void Renderer::update_uniforms(const FramePlan& plan) {
         d.params = glm::vec4(std::cos(glm::radians(light.inner_cone_deg)), 0, 0, 0);
         if (slot >= 0) {
             auto [m, texel] = light_matrix(light, b, l);
-            d.shadow_matrix = m;
+            d.shadow_matrix = light_clip_[l] = m;
             d.params.y = 1.5f * texel;  // normal offset against shadow acne
         }
     }
@@ -319,7 +321,7 @@ void Renderer::update_uniforms(const FramePlan& plan) {
         ob.pre_albedo = glm::vec4(glm::pow(m.albedo, glm::vec3(mix)), mix);
         ob.post_albedo = glm::vec4(glm::pow(m.albedo, glm::vec3(1.0f - mix)), 0.0f);
         ob.material = glm::vec4(m.roughness, m.specular_intensity, m.eta,
-                                float(sss::diffuse_fresnel_reflectance_exact(m.eta)));
+                                diffuse_fresnel_[oi]);
         ob.misc = glm::vec4(1.0f / obj.world_units_per_mm, 0, 0, 0);
         ob.unblurred_weight = rgb4(op.texture_space ? op.unblurred_weight : op.total_reflectance);
         for (int k = 0; k < int(op.levels.size()); ++k) ob.level_weight[k] = rgb4(op.levels[k].weight);
@@ -469,8 +471,7 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
     switch (pass.kind) {
         case PassKind::Shadow: {
             gpu::Image& depth = image(pass.writes[0]);
-            const auto [light_clip, texel] = light_matrix(scene_.lights[pass.light], scene_bounds(stats_), pass.light);
-            (void)texel;
+            const glm::mat4& light_clip = light_clip_.at(pass.light);  // from update_uniforms this frame
             VkPipeline pipe = pipeline_for("shadow", [&] {
                 gpu::GraphicsPipelineDesc d;
                 d.vertex_spirv = spv(shadow_vert_spv);
@@ -542,15 +543,15 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
                     tb.taps[i] = glm::vec4(pass.taps[i].offset_mm, pass.taps[i].weight, 0, 0);
                 P.taps.write(&tb, sizeof(tb), VkDeviceSize(tap_block) * kTapBlockStride);
                 push.direction = pass.kind == PassKind::BlurU ? glm::vec2(1, 0) : glm::vec2(0, 1);
-                push.tap_count = int(std::min(pass.taps.size(), size_t(kMaxTaps)));
+                const int tap_count = int(std::min(pass.taps.size(), size_t(kMaxTaps)));
                 push.use_stretch_map = plan.options.stretch_correction ? 1 : 0;
                 if (!plan.options.stretch_correction)  // one isotropic scale for the whole atlas
                     push.constant_stretch = glm::vec2(float(std::sqrt(st.mm_per_uv_u * st.mm_per_uv_v)));
                 // The tap count is a specialisation constant: a loop of fixed length is unrolled,
                 // which lavapipe runs 2.6x faster than the same loop bounded by a push constant.
-                pipe = pipeline_for("blur" + std::to_string(push.tap_count), [&] {
+                pipe = pipeline_for("blur" + std::to_string(tap_count), [&] {
                     auto d = post_desc(spv(blur_frag_spv), kColorFormat);
-                    d.specialization.set(0, push.tap_count);
+                    d.specialization.set(0, tap_count);
                     return d;
                 });
                 set = post_set(image(pass.reads[0]).view(), P.linear_border, image(pass.reads[1]).view(), tap_block);

@@ -74,6 +74,8 @@ private:
     std::vector<ObjectStats> stats_;
     std::vector<bool> stretch_ready_;
     std::vector<int> stretch_ready_pending_;  // stretch maps recorded this frame
+    std::vector<glm::mat4> light_clip_;        // world -> light clip, per light, set by update_uniforms
+    std::vector<float> diffuse_fresnel_;       // F_dr(eta) per object: fixed with the scene
     std::vector<std::unique_ptr<GpuObject>> objects_;
     std::map<std::string, gpu::Image> images_;
     std::unique_ptr<Pipelines> pipelines_;
