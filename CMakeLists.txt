@@ -34,6 +34,7 @@ set(SKIN_SOURCE_ASSETS ${CMAKE_SOURCE_DIR}/assets)
 set(SKIN_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared)
 
 add_subdirectory(src/sss)      # physics: no Vulkan
+add_subdirectory(src/scene)    # scene, meshes, images: no Vulkan
 add_subdirectory(shaders)      # GLSL -> SPIR-V headers at build time
 add_subdirectory(src/gpu)      # thin Vulkan layer
 add_subdirectory(src/render)   # scene, frame plan, passes

@@ -11,9 +11,9 @@
 #include <nlohmann/json.hpp>
 
 #include "gpu/context.h"
-#include "render/image_io.h"
+#include "scene/image_io.h"
 #include "render/renderer.h"
-#include "render/scene_loader.h"
+#include "scene/scene_loader.h"
 
 namespace {
 
@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
         options.floor_pass = floor;
         options.exitance_pass = !dump_dir.empty();
 
-        const render::Scene scene = scene_path.empty() ? render::default_scene() : render::load_scene_file(scene_path);
+        const scene::Scene scene = scene_path.empty() ? scene::default_scene() : scene::load_scene_file(scene_path);
         gpu::ContextOptions co;
         co.validation = validation;
         co.device = device;
@@ -104,13 +104,13 @@ int main(int argc, char** argv) {
             frame_ms.push_back(r.frame_ms);
         }
 
-        if (!out_png.empty()) render::write_png(out_png, renderer.read_ldr());
-        if (!out_exr.empty()) render::write_exr(out_exr, renderer.read_hdr());
+        if (!out_png.empty()) scene::write_png(out_png, renderer.read_ldr());
+        if (!out_exr.empty()) scene::write_exr(out_exr, renderer.read_hdr());
         if (!dump_dir.empty()) {
             std::filesystem::create_directories(dump_dir);
             for (const auto& name : renderer.resource_names()) {
                 if (name == "ldr" || name == "depth" || name.rfind("blur-temp", 0) == 0) continue;
-                render::write_exr(std::filesystem::path(dump_dir) / (file_safe(name) + ".exr"), renderer.read_resource(name));
+                scene::write_exr(std::filesystem::path(dump_dir) / (file_safe(name) + ".exr"), renderer.read_resource(name));
             }
         }
 

@@ -30,10 +30,10 @@
 #include "gpu/context.h"
 #include "gpu/resources.h"
 #include "gpu/swapchain.h"
-#include "render/embedded_assets.h"
-#include "render/image_io.h"
+#include "scene/embedded_assets.h"
+#include "scene/image_io.h"
 #include "render/renderer.h"
-#include "render/scene_loader.h"
+#include "scene/scene_loader.h"
 
 namespace fs = std::filesystem;
 
@@ -128,7 +128,7 @@ struct ObjectEdit {
 
 class Viewer {
 public:
-    Viewer(const Options& o, GLFWwindow* window, gpu::Context& ctx, VkSurfaceKHR surface, render::Scene scene)
+    Viewer(const Options& o, GLFWwindow* window, gpu::Context& ctx, VkSurfaceKHR surface, scene::Scene scene)
         : opt_(o), window_(window), ctx_(ctx), surface_(surface), base_scene_(std::move(scene)) {
         camera_ = base_scene_.camera;
         lights_ = base_scene_.lights;
@@ -212,7 +212,7 @@ private:
     }
 
     void collect_profiles();
-    int choice_for(const render::Material& m);
+    int choice_for(const scene::Material& m);
     void on_key(int key, int action, int mods);
     void init_ui();
     void make_swapchain_objects();
@@ -235,9 +235,9 @@ private:
     GLFWwindow* window_;
     gpu::Context& ctx_;
     VkSurfaceKHR surface_;
-    render::Scene base_scene_;
-    render::Camera camera_;
-    std::vector<render::Light> lights_;
+    scene::Scene base_scene_;
+    scene::Camera camera_;
+    std::vector<scene::Light> lights_;
     render::RenderOptions render_options_;
     std::vector<ProfileChoice> profiles_;
     std::vector<ObjectEdit> edits_;
@@ -286,11 +286,11 @@ private:
 
 void Viewer::collect_profiles() {
     profiles_.push_back({"none (local diffuse)", "", std::nullopt});
-    for (const auto& a : render::embedded_assets()) {
+    for (const auto& a : scene::embedded_assets()) {
         if (a.name.rfind("profiles/", 0) != 0) continue;
         ProfileChoice c;
         c.label = std::string(a.name.substr(9));
-        c.origin = std::string(render::kEmbeddedPrefix) + std::string(a.name);
+        c.origin = std::string(scene::kEmbeddedPrefix) + std::string(a.name);
         c.profile = sss::parse_profile_json(a.content, c.origin);
         profiles_.push_back(std::move(c));
     }
@@ -305,7 +305,7 @@ void Viewer::collect_profiles() {
 }
 
 // The scene's own profile keeps its place in the list even when it is not one of ours.
-int Viewer::choice_for(const render::Material& m) {
+int Viewer::choice_for(const scene::Material& m) {
     if (!m.profile) return 0;
     const std::string name = fs::path(m.profile_origin).filename().string();
     auto same_terms = [&](const sss::DiffusionProfile& p) {
@@ -464,7 +464,7 @@ void Viewer::complete_frame() {
 // exactly what skin-capture would render for a scene file with those values.
 void Viewer::rebuild_renderer() {
     rebuild_pending_ = false;
-    render::Scene s = base_scene_;
+    scene::Scene s = base_scene_;
     s.camera = camera_;
     s.lights = lights_;
     for (size_t i = 0; i < s.objects.size(); ++i) {
@@ -498,7 +498,7 @@ void Viewer::update_view_image() {
         view_image_.reset();
         return;
     }
-    const render::ImageRgba32f img = renderer_->read_resource(view_);
+    const scene::ImageRgba32f img = renderer_->read_resource(view_);
     std::vector<float> peaks;
     peaks.reserve(img.rgba.size() / 4);
     for (size_t p = 0; p < img.rgba.size() / 4; ++p) {
@@ -585,7 +585,7 @@ std::string Viewer::timestamped(const char* suffix) const {
 }
 
 void Viewer::save_frame(const fs::path& path) {
-    render::write_png(path, renderer_->read_ldr());
+    scene::write_png(path, renderer_->read_ldr());
     status_ = "saved " + path.string();
     std::printf("skin-view: saved %s (renderer frame)\n", path.string().c_str());
 }
@@ -593,7 +593,7 @@ void Viewer::save_frame(const fs::path& path) {
 void Viewer::save_window(const fs::path& path) {
     if (!window_readback_) return;
     const VkExtent2D e = window_readback_extent_;
-    render::ImageRgba8 img{int(e.width), int(e.height), std::vector<uint8_t>(size_t(e.width) * e.height * 4)};
+    scene::ImageRgba8 img{int(e.width), int(e.height), std::vector<uint8_t>(size_t(e.width) * e.height * 4)};
     const uint8_t* src = static_cast<const uint8_t*>(window_readback_->mapped());
     const bool bgra = swapchain_->format() == VK_FORMAT_B8G8R8A8_UNORM;
     for (size_t p = 0; p < size_t(e.width) * e.height; ++p) {
@@ -602,7 +602,7 @@ void Viewer::save_window(const fs::path& path) {
         img.rgba[4 * p + 2] = src[4 * p + (bgra ? 0 : 2)];
         img.rgba[4 * p + 3] = 255;  // the window is opaque whatever the alpha the UI left
     }
-    render::write_png(path, img);
+    scene::write_png(path, img);
     window_readback_.reset();
     status_ = "saved " + path.string();
     std::printf("skin-view: saved %s (window with UI)\n", path.string().c_str());
@@ -912,7 +912,7 @@ int main(int argc, char** argv) {
             throw std::runtime_error("--screenshot and --ui-screenshot need --frames N");
         if (!o.ui_screenshot.empty() && !o.ui) throw std::runtime_error("--ui-screenshot needs the UI (drop --no-ui)");
 
-        render::Scene scene = o.scene_path.empty() ? render::default_scene() : render::load_scene_file(o.scene_path);
+        scene::Scene scene = o.scene_path.empty() ? scene::default_scene() : scene::load_scene_file(o.scene_path);
 
         GlfwSession glfw;
         if (!glfwVulkanSupported()) throw std::runtime_error("GLFW found no Vulkan loader (install libvulkan1)");

@@ -33,19 +33,6 @@ uint32_t ceil_pow2(double x) {
     return uint32_t(1) << int(std::ceil(std::log2(std::max(x, 1.0)) - 1e-9));
 }
 
-double weighted_median(std::vector<std::pair<double, double>> v) {
-    if (v.empty()) return 0;
-    std::sort(v.begin(), v.end());
-    double total = 0;
-    for (auto& p : v) total += p.second;
-    double acc = 0;
-    for (auto& p : v) {
-        acc += p.second;
-        if (acc >= 0.5 * total) return p.first;
-    }
-    return v.back().first;
-}
-
 std::string fmt(double v, int precision = 3) {
     std::ostringstream s;
     s.precision(precision);
@@ -87,45 +74,6 @@ std::string irradiance_name(const Object& o) { return "irradiance[" + o.name + "
 std::string level_name(const Object& o, int level) { return "level[" + o.name + "][" + std::to_string(level) + "]"; }
 std::string blur_temp_name(const Object& o, int level) { return "blur-temp[" + o.name + "][" + std::to_string(level) + "]"; }
 std::string exitance_name(const Object& o) { return "exitance[" + o.name + "]"; }
-
-std::vector<ObjectStats> compute_scene_stats(const Scene& scene) {
-    std::vector<ObjectStats> out;
-    for (const auto& obj : scene.objects) {
-        ObjectStats s;
-        std::vector<std::pair<double, double>> su, sv;
-        glm::vec3 lo(1e30f), hi(-1e30f);
-        std::vector<glm::dvec3> world(obj.mesh.vertices.size());
-        for (size_t i = 0; i < world.size(); ++i) {
-            world[i] = glm::dvec3(obj.model * glm::vec4(obj.mesh.vertices[i].position, 1.0f));
-            lo = glm::min(lo, glm::vec3(world[i]));
-            hi = glm::max(hi, glm::vec3(world[i]));
-        }
-        const double mm_per_unit = 1.0 / obj.world_units_per_mm;
-        for (size_t t = 0; t + 2 < obj.mesh.indices.size(); t += 3) {
-            const auto& i = obj.mesh.indices;
-            const glm::dvec3 e1 = (world[i[t + 1]] - world[i[t]]) * mm_per_unit;
-            const glm::dvec3 e2 = (world[i[t + 2]] - world[i[t]]) * mm_per_unit;
-            const glm::dvec2 d1 = glm::dvec2(obj.mesh.vertices[i[t + 1]].uv - obj.mesh.vertices[i[t]].uv);
-            const glm::dvec2 d2 = glm::dvec2(obj.mesh.vertices[i[t + 2]].uv - obj.mesh.vertices[i[t]].uv);
-            const double area = 0.5 * glm::length(glm::cross(e1, e2));
-            const double det = d1.x * d2.y - d1.y * d2.x;  // twice the signed UV area
-            s.surface_area_mm2 += area;
-            s.uv_coverage += 0.5 * std::abs(det);
-            if (std::abs(det) < 1e-14) continue;
-            // [dP/du dP/dv] = [e1 e2] * inverse([d1 d2]): the UV Jacobian of the triangle.
-            const glm::dvec3 dpdu = (e1 * d2.y - e2 * d1.y) / det;
-            const glm::dvec3 dpdv = (e2 * d1.x - e1 * d2.x) / det;
-            su.emplace_back(glm::length(dpdu), area);
-            sv.emplace_back(glm::length(dpdv), area);
-        }
-        s.mm_per_uv_u = weighted_median(su);
-        s.mm_per_uv_v = weighted_median(sv);
-        s.center = 0.5f * (lo + hi);
-        s.radius = 0.5f * glm::length(hi - lo);
-        out.push_back(s);
-    }
-    return out;
-}
 
 FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& stats, const RenderOptions& options,
                           const PlanState& state) {

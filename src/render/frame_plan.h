@@ -12,9 +12,13 @@
 #include <nlohmann/json.hpp>
 
 #include "render/blur_kernel.h"
-#include "render/scene.h"
+#include "scene/mesh_stats.h"
+#include "scene/scene.h"
 
 namespace render {
+
+// The renderer draws the CPU scene (src/scene/) and names its types unqualified.
+using namespace scene;
 
 enum class Method { TextureSpace, Off };
 
@@ -31,16 +35,6 @@ struct RenderOptions {
     // channel's total reflectance (see make_frame_plan).
     double level_error_budget = 0.005;
 };
-
-// Per-object facts the plan needs, measured once from the mesh on the CPU.
-struct ObjectStats {
-    double mm_per_uv_u = 0, mm_per_uv_v = 0;  // area-weighted median of |dP/du|, |dP/dv| in mm
-    double uv_coverage = 0;                   // fraction of [0,1]^2 covered by the atlas
-    double surface_area_mm2 = 0;
-    glm::vec3 center{0.0f};                   // world bounding sphere
-    float radius = 0.0f;
-};
-std::vector<ObjectStats> compute_scene_stats(const Scene& scene);
 
 enum class PassKind { Shadow, Stretch, StretchDilate, Irradiance, BlurU, BlurV, Exitance, Final, Tonemap, FloorCopy };
 const char* pass_kind_name(PassKind kind);

@@ -13,8 +13,8 @@
 #include "gpu/resources.h"
 #include "gpu/timer.h"
 #include "render/frame_plan.h"
-#include "render/image_io.h"
-#include "render/scene.h"
+#include "scene/image_io.h"
+#include "scene/scene.h"
 
 namespace render {
 

@@ -1,4 +1,3 @@
-include(${CMAKE_CURRENT_SOURCE_DIR}/scene_tests.cmake)
 
 # GPU tests on lavapipe (or any Vulkan device): every one runs with VK_LAYER_KHRONOS_validation
 # and fails on any validation message.

@@ -9,9 +9,9 @@
 #include <gtest/gtest.h>
 
 #include "gpu/context.h"
-#include "render/procedural_meshes.h"
+#include "scene/procedural_meshes.h"
 #include "render/renderer.h"
-#include "render/scene.h"
+#include "scene/scene.h"
 
 namespace skin_test {
 
@@ -50,21 +50,21 @@ inline sss::DiffusionProfile test_profile() {
 
 // 100 x 100 mm slab in z = 0 (world units = mm) seen straight down by an orthographic camera,
 // lit at normal incidence by a unit directional light.
-inline render::Scene slab_scene(const sss::DiffusionProfile& profile, glm::vec2 uv_scale, float ortho_height) {
-    render::Scene s;
+inline scene::Scene slab_scene(const sss::DiffusionProfile& profile, glm::vec2 uv_scale, float ortho_height) {
+    scene::Scene s;
     s.origin = "test:slab";
     s.camera.position = {0, 0, 100};
     s.camera.target = {0, 0, 0};
     s.camera.up = {0, 1, 0};
     s.camera.orthographic = true;
     s.camera.ortho_height = ortho_height;
-    render::Light l;
+    scene::Light l;
     l.direction = {0, 0, -1};
     l.intensity = 1.0f;
     s.lights.push_back(l);
-    render::Object o;
+    scene::Object o;
     o.name = "slab";
-    o.mesh = render::make_slab(100, 100, 0, uv_scale, 8);
+    o.mesh = scene::make_slab(100, 100, 0, uv_scale, 8);
     o.world_units_per_mm = 1.0f;
     o.material.albedo = glm::vec3(1.0f);
     o.material.eta = float(profile.eta);
@@ -75,12 +75,12 @@ inline render::Scene slab_scene(const sss::DiffusionProfile& profile, glm::vec2 
     return s;
 }
 
-inline glm::vec4 pixel(const render::ImageRgba32f& img, int x, int y) {
+inline glm::vec4 pixel(const scene::ImageRgba32f& img, int x, int y) {
     const float* p = &img.rgba[(size_t(y) * img.width + x) * 4];
     return {p[0], p[1], p[2], p[3]};
 }
 
-inline bool all_finite(const render::ImageRgba32f& img) {
+inline bool all_finite(const scene::ImageRgba32f& img) {
     for (float v : img.rgba)
         if (!std::isfinite(v)) return false;
     return true;

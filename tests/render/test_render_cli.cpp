@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "process.h"
-#include "render/procedural_meshes.h"
+#include "scene/procedural_meshes.h"
 
 namespace fs = std::filesystem;
 using skin_test::run_command;
@@ -107,12 +107,12 @@ TEST_F(CaptureBadInput, NegativeLightIntensityInScene) {
 }
 
 TEST_F(CaptureBadInput, ZeroAreaUvTriangle) {
-    render::Mesh mesh = render::make_slab(100, 100, 0, {1, 1}, 2);
+    scene::Mesh mesh = scene::make_slab(100, 100, 0, {1, 1}, 2);
     // Collapse the UVs of the first triangle onto one point.
     const auto i0 = mesh.indices[0], i1 = mesh.indices[1], i2 = mesh.indices[2];
     mesh.vertices[i1].uv = mesh.vertices[i0].uv;
     mesh.vertices[i2].uv = mesh.vertices[i0].uv;
-    render::write_glb(mesh, dir_ / "degenerate.glb");
+    scene::write_glb(mesh, dir_ / "degenerate.glb");
     scene_["objects"][0]["mesh"] = (dir_ / "degenerate.glb").string();
     expect_error("--scene " + write_scene().string(), "UV");
 }

@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "process.h"
-#include "render/image_io.h"
+#include "scene/image_io.h"
 
 namespace fs = std::filesystem;
 
@@ -39,10 +39,10 @@ struct Comparison {
     size_t failing = 0;
     int worst = 0;
     double fraction = 0;
-    render::ImageRgba8 diff;  // white where equal, grey where within tolerance, red where failing
+    scene::ImageRgba8 diff;  // white where equal, grey where within tolerance, red where failing
 };
 
-Comparison compare(const render::ImageRgba8& got, const render::ImageRgba8& expected) {
+Comparison compare(const scene::ImageRgba8& got, const scene::ImageRgba8& expected) {
     Comparison r;
     r.diff = {got.width, got.height, std::vector<uint8_t>(got.rgba.size(), 255)};
     for (size_t p = 0; p < size_t(got.width) * got.height; ++p) {
@@ -75,13 +75,13 @@ TEST_P(Golden, MatchesWithinTolerance) {
 
     const fs::path expected_path = fs::path(SKIN_SOURCE_DIR) / "tests/golden" / (name + ".png");
     ASSERT_TRUE(fs::exists(expected_path)) << expected_path << " missing: run tools/rebaseline-goldens.sh";
-    const auto expected = render::read_png(expected_path);
-    const auto got = render::read_png(actual);
+    const auto expected = scene::read_png(expected_path);
+    const auto got = scene::read_png(actual);
     ASSERT_EQ(got.width, expected.width);
     ASSERT_EQ(got.height, expected.height);
 
     const Comparison c = compare(got, expected);
-    if (c.fraction > kMaxFailingFraction) render::write_png(out_dir / (name + "-diff.png"), c.diff);
+    if (c.fraction > kMaxFailingFraction) scene::write_png(out_dir / (name + "-diff.png"), c.diff);
     std::printf("%s: worst channel difference %d/255, %zu pixels over %d/255\n", name.c_str(), c.worst, c.failing,
                 kMaxChannelDiff);
     EXPECT_LE(c.fraction, kMaxFailingFraction) << name << ": " << c.failing << " pixels differ by more than "
@@ -93,7 +93,7 @@ TEST_P(Golden, MatchesWithinTolerance) {
 // could not catch a broken blur chain.
 TEST(GoldenCases, ToleranceSeparatesTextureSpaceFromOff) {
     const fs::path dir = fs::path(SKIN_SOURCE_DIR) / "tests/golden";
-    const auto c = compare(render::read_png(dir / "default-texture.png"), render::read_png(dir / "default-off.png"));
+    const auto c = compare(scene::read_png(dir / "default-texture.png"), scene::read_png(dir / "default-off.png"));
     std::printf("texture vs off goldens: %.3f %% of pixels over %d/255\n", 100 * c.fraction, kMaxChannelDiff);
     EXPECT_GT(c.fraction, kMaxFailingFraction);  // swapping the two would fail the golden test
 }

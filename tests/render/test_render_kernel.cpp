@@ -7,7 +7,7 @@
 
 #include "render/blur_kernel.h"
 #include "render/frame_plan.h"
-#include "render/scene_loader.h"
+#include "scene/scene_loader.h"
 
 namespace {
 
@@ -54,8 +54,8 @@ TEST(BlurKernel, PairedBilinearFetchesReproduceTheTexelKernel) {
 }
 
 TEST(FramePlanBudget, LevelResolutionFollowsTheErrorBudget) {
-    const auto scene = render::default_scene();
-    const auto stats = render::compute_scene_stats(scene);
+    const auto scene = scene::default_scene();
+    const auto stats = scene::compute_scene_stats(scene);
     render::RenderOptions o;
     o.width = 1280;
     o.height = 720;

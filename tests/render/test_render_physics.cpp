@@ -25,8 +25,8 @@ double plateau_radiance(double total_reflectance, double eta) {
 
 // An albedo texture (sRGB 0 or 255, so exactly 0 or 1 in linear) lit where the texel index along
 // `across_v ? v : u` is >= edge_texel. With pre-scatter mix 1 this is a sharp irradiance edge.
-render::Image8 edge_texture(int size, bool across_v, int edge_texel) {
-    render::Image8 img;
+scene::Image8 edge_texture(int size, bool across_v, int edge_texel) {
+    scene::Image8 img;
     img.width = img.height = size;
     img.srgb = true;
     img.origin = "test:edge";
@@ -176,9 +176,9 @@ TEST_F(GpuTest, StretchCorrectionMakesEdgeResponseInvariantToUvScale) {
 
 TEST_F(GpuTest, SphereConservesEnergyThroughTheGaussianChain) {
     const auto profile = test_profile();
-    render::Scene scene = slab_scene(profile, {1, 1}, 120.0f);
+    scene::Scene scene = slab_scene(profile, {1, 1}, 120.0f);
     scene.objects[0].name = "sphere";
-    scene.objects[0].mesh = render::make_sphere(50.0f, 128);
+    scene.objects[0].mesh = scene::make_sphere(50.0f, 128);
     scene.objects[0].material.pre_scatter_mix = 1.0f;
     scene.lights[0].direction = glm::normalize(glm::vec3(-0.3f, -0.4f, -1.0f));
     render::Renderer r(context(), scene);

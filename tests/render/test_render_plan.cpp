@@ -2,7 +2,7 @@
 // passes the plan lists (the GPU timer records one scope per executed pass).
 #include <algorithm>
 
-#include "render/scene_loader.h"
+#include "scene/scene_loader.h"
 #include "render_test_util.h"
 
 using namespace skin_test;
@@ -36,7 +36,7 @@ render::RenderOptions small() {
 }  // namespace
 
 TEST_F(GpuTest, SceneWithoutProfilesRunsNoTextureSpacePass) {
-    const auto scene = render::load_scene_file(std::string(SKIN_SOURCE_DIR) + "/assets/scenes/no-profile.json");
+    const auto scene = scene::load_scene_file(std::string(SKIN_SOURCE_DIR) + "/assets/scenes/no-profile.json");
     for (const auto& o : scene.objects) ASSERT_FALSE(o.material.profile) << "fixture must have no profile";
     render::Renderer r(context(), scene);
     const auto plan = r.plan(small());
@@ -50,7 +50,7 @@ TEST_F(GpuTest, SceneWithoutProfilesRunsNoTextureSpacePass) {
 }
 
 TEST_F(GpuTest, SceneWithoutShadowsRunsNoShadowPass) {
-    const auto scene = render::load_scene_file(std::string(SKIN_SOURCE_DIR) + "/assets/scenes/no-shadows.json");
+    const auto scene = scene::load_scene_file(std::string(SKIN_SOURCE_DIR) + "/assets/scenes/no-shadows.json");
     for (const auto& l : scene.lights) ASSERT_FALSE(l.cast_shadows) << "fixture must cast no shadows";
     render::Renderer r(context(), scene);
     auto o = small();
@@ -64,7 +64,7 @@ TEST_F(GpuTest, SceneWithoutShadowsRunsNoShadowPass) {
 }
 
 TEST_F(GpuTest, SubTexelGaussianIsNotBlurredAndItsWeightJoinsTheUnblurredTerm) {
-    const auto scene = render::default_scene();
+    const auto scene = scene::default_scene();
     const auto& profile = *scene.objects[0].material.profile;
     render::Renderer r(context(), scene);
     auto o = small();
@@ -96,7 +96,7 @@ TEST_F(GpuTest, SubTexelGaussianIsNotBlurredAndItsWeightJoinsTheUnblurredTerm) {
 }
 
 TEST_F(GpuTest, StaticStretchMapIsMadeOnceAndMethodOffSkipsTheChain) {
-    const auto scene = render::default_scene();
+    const auto scene = scene::default_scene();
     render::Renderer r(context(), scene);
     const auto first = r.plan(small());
     EXPECT_TRUE(has_pass(first, "stretch[bust]"));
@@ -116,7 +116,7 @@ TEST_F(GpuTest, StaticStretchMapIsMadeOnceAndMethodOffSkipsTheChain) {
 TEST_F(GpuTest, AllSubTexelProfileRunsNoIrradiancePass) {
     // At a tiny footprint every Gaussian of the skin profile is narrower than a texel: the whole
     // diffuse term is evaluated at the pixel, and no texture-space pass but the stretch map runs.
-    const auto scene = render::default_scene();
+    const auto scene = scene::default_scene();
     render::Renderer r(context(), scene);
     auto o = small();
     o.width = 64;
@@ -132,7 +132,7 @@ TEST_F(GpuTest, AllSubTexelProfileRunsNoIrradiancePass) {
 }
 
 TEST_F(GpuTest, IrradianceSizeFollowsScreenFootprintUnlessPinned) {
-    const auto scene = render::default_scene();
+    const auto scene = scene::default_scene();
     render::Renderer r(context(), scene);
     auto o = small();
     const uint32_t small_size = r.plan(o).objects[0].irradiance_size;

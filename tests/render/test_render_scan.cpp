@@ -2,7 +2,7 @@
 // through the whole texture-space path with validation on, or skips when it is absent.
 #include <filesystem>
 
-#include "render/scene_loader.h"
+#include "scene/scene_loader.h"
 #include "render_test_util.h"
 
 using namespace skin_test;
@@ -10,7 +10,7 @@ using namespace skin_test;
 TEST_F(GpuTest, LeePerrySmithScanRendersFiniteAndLit) {
     const std::filesystem::path glb = std::string(SKIN_SHARED_DIR) + "/assets/lee-perry-smith/LeePerrySmith.glb";
     if (!std::filesystem::exists(glb)) GTEST_SKIP() << "head scan absent: " << glb;
-    const auto scene = render::load_scene_file(std::string(SKIN_SOURCE_DIR) + "/assets/scenes/lee-perry-smith.json");
+    const auto scene = scene::load_scene_file(std::string(SKIN_SOURCE_DIR) + "/assets/scenes/lee-perry-smith.json");
     render::Renderer r(context(), scene);
     render::RenderOptions o;
     o.width = 256;

@@ -10,7 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "process.h"
-#include "render/image_io.h"
+#include "scene/image_io.h"
 
 namespace fs = std::filesystem;
 
@@ -60,7 +60,7 @@ TEST(Viewer, ScreenshotMatchesCapture) {
     const auto c = skin_test::run_command(kCapture + " --validation --size 320x240 --out " + quoted(b));
     ASSERT_EQ(c.exit_code, 0) << c.output;
 
-    const auto got = render::read_png(a), want = render::read_png(b);
+    const auto got = scene::read_png(a), want = scene::read_png(b);
     ASSERT_EQ(got.width, 320);
     ASSERT_EQ(got.height, 240);
     ASSERT_EQ(want.width, got.width);
@@ -94,7 +94,7 @@ TEST(Viewer, ScriptedResizeKeepsRendering) {
     EXPECT_FALSE(mentions_validation(v.output)) << v.output;
     EXPECT_NE(v.output.find("swapchain recreated at 400x300"), std::string::npos) << v.output;
     EXPECT_NE(v.output.find("swapchain recreated at 256x192"), std::string::npos) << v.output;
-    const auto img = render::read_png(a);
+    const auto img = scene::read_png(a);
     EXPECT_EQ(img.width, 256);
     EXPECT_EQ(img.height, 192);
 }
@@ -109,7 +109,7 @@ TEST(Viewer, UiIsDrawnOverTheFrame) {
                                           quoted(frame) + " --ui-screenshot " + quoted(window));
     ASSERT_EQ(v.exit_code, 0) << v.output;
     EXPECT_FALSE(mentions_validation(v.output)) << v.output;
-    const auto f = render::read_png(frame), w = render::read_png(window);
+    const auto f = scene::read_png(frame), w = scene::read_png(window);
     ASSERT_EQ(w.width, 640);
     ASSERT_EQ(w.height, 360);
     ASSERT_EQ(f.width, w.width);

@@ -46,7 +46,7 @@ TEST(ViewerGaussians, MergeKeepsTheGreySecondMoment) {
 }
 
 TEST(ViewerCamera, OrbitKeepsTargetAndDistance) {
-    render::Camera cam;
+    scene::Camera cam;
     cam.position = {430, 90, 560};
     cam.target = {0, 5, 0};
     const float d0 = glm::length(cam.position - cam.target);
@@ -61,7 +61,7 @@ TEST(ViewerCamera, OrbitKeepsTargetAndDistance) {
 }
 
 TEST(ViewerCamera, PanMovesCameraAndTargetTogether_ZoomMovesCloser) {
-    render::Camera cam;
+    scene::Camera cam;
     const glm::vec3 offset = cam.position - cam.target;
     viewer::pan(cam, 10, 5, 720);
     EXPECT_NEAR(glm::length(cam.position - cam.target - offset), 0.0f, 1e-5f);
@@ -72,7 +72,7 @@ TEST(ViewerCamera, PanMovesCameraAndTargetTogether_ZoomMovesCloser) {
 }
 
 TEST(ViewerCamera, LightTurnsAndStaysUnitLength) {
-    render::Camera cam;
+    scene::Camera cam;
     const glm::vec3 d0 = glm::normalize(glm::vec3(-0.55f, -0.5f, -0.67f));
     const glm::vec3 d1 = viewer::turn_light(d0, cam, 50, 20);
     EXPECT_NEAR(glm::length(d1), 1.0f, 1e-5f);

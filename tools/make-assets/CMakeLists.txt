@@ -1,7 +1,7 @@
 # make-assets: writes the project's procedural meshes as glTF binaries. The build runs it so that
 # build/assets/*.glb exist for tests (a glTF made by the project, loaded through tinygltf).
 add_executable(make-assets main.cpp)
-target_link_libraries(make-assets PRIVATE render)
+target_link_libraries(make-assets PRIVATE scene)
 
 set(SKIN_BUILD_ASSETS ${CMAKE_BINARY_DIR}/assets)
 set(SKIN_GLB_FILES ${SKIN_BUILD_ASSETS}/bust.glb ${SKIN_BUILD_ASSETS}/slab.glb ${SKIN_BUILD_ASSETS}/sphere.glb)

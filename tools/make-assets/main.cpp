@@ -10,14 +10,14 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "render/image_io.h"
-#include "render/procedural_meshes.h"
+#include "scene/image_io.h"
+#include "scene/procedural_meshes.h"
 
 namespace {
 
 struct Canvas {
     int w, h;
-    render::ImageRgba8 img;
+    scene::ImageRgba8 img;
     std::vector<float> depth;
     Canvas(int w_, int h_, uint8_t bg) : w(w_), h(h_), depth(size_t(w_) * h_, 1e30f) {
         img.width = w;
@@ -50,18 +50,18 @@ struct Canvas {
     }
 };
 
-void preview(const render::Mesh& mesh, const std::filesystem::path& dir) {
+void preview(const scene::Mesh& mesh, const std::filesystem::path& dir) {
     const auto& V = mesh.vertices;
     const auto& I = mesh.indices;
     Canvas uv(1024, 1024, 0);
     for (size_t t = 0; t < I.size(); t += 3) {
-        const render::Vertex *a = &V[I[t]], *b = &V[I[t + 1]], *c = &V[I[t + 2]];
-        const auto px = [](const render::Vertex* v) { return glm::vec3(v->uv.x * 1024.0f, v->uv.y * 1024.0f, 0.0f); };
+        const scene::Vertex *a = &V[I[t]], *b = &V[I[t + 1]], *c = &V[I[t + 2]];
+        const auto px = [](const scene::Vertex* v) { return glm::vec3(v->uv.x * 1024.0f, v->uv.y * 1024.0f, 0.0f); };
         uv.triangle(px(a), px(b), px(c), [&](float w0, float w1, float w2) {
             return 0.5f + 0.5f * glm::normalize(w0 * a->normal + w1 * b->normal + w2 * c->normal);
         });
     }
-    render::write_png(dir / "bust-uv.png", uv.img);
+    scene::write_png(dir / "bust-uv.png", uv.img);
 
     Canvas view(768, 768, 20);
     const glm::mat4 vp = glm::perspective(glm::radians(30.0f), 1.0f, 100.0f, 2000.0f) *
@@ -74,7 +74,7 @@ void preview(const render::Mesh& mesh, const std::filesystem::path& dir) {
         screen[i] = {(ndc.x * 0.5f + 0.5f) * view.w, (0.5f - ndc.y * 0.5f) * view.h, ndc.z};
     }
     for (size_t t = 0; t < I.size(); t += 3) {
-        const render::Vertex *a = &V[I[t]], *b = &V[I[t + 1]], *c = &V[I[t + 2]];
+        const scene::Vertex *a = &V[I[t]], *b = &V[I[t + 1]], *c = &V[I[t + 2]];
         view.triangle(screen[I[t]], screen[I[t + 1]], screen[I[t + 2]], [&](float w0, float w1, float w2) {
             const glm::vec3 n = glm::normalize(w0 * a->normal + w1 * b->normal + w2 * c->normal);
             const glm::vec2 st = w0 * a->uv + w1 * b->uv + w2 * c->uv;
@@ -82,7 +82,7 @@ void preview(const render::Mesh& mesh, const std::filesystem::path& dir) {
             return glm::vec3(0.72f, 0.45f, 0.35f) * (0.08f + std::max(0.0f, glm::dot(n, light))) * (checker ? 1.0f : 0.85f);
         });
     }
-    render::write_png(dir / "bust-view.png", view.img);
+    scene::write_png(dir / "bust-view.png", view.img);
 }
 
 }  // namespace
@@ -96,10 +96,10 @@ int main(int argc, char** argv) {
         const std::filesystem::path out = argv[1];
         std::filesystem::create_directories(out);
         // The parameters of the default scenes (assets/scenes/*.json), in mm.
-        const render::Mesh bust = render::make_bust(128);
-        render::write_glb(bust, out / "bust.glb");
-        render::write_glb(render::make_slab(100.0f, 100.0f, 0.0f, {1.0f, 1.0f}, 16), out / "slab.glb");
-        render::write_glb(render::make_sphere(50.0f, 96), out / "sphere.glb");
+        const scene::Mesh bust = scene::make_bust(128);
+        scene::write_glb(bust, out / "bust.glb");
+        scene::write_glb(scene::make_slab(100.0f, 100.0f, 0.0f, {1.0f, 1.0f}, 16), out / "slab.glb");
+        scene::write_glb(scene::make_sphere(50.0f, 96), out / "sphere.glb");
         if (argc == 4) {
             std::filesystem::create_directories(argv[3]);
             preview(bust, argv[3]);

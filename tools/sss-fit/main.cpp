@@ -401,13 +401,13 @@ int main(int argc, char** argv) {
             // The renderer's cost of each fit, from the renderer's own frame plan (the same rules
             // skin-capture --explain prints): a flat atlas of rep_size^2 texels of rep_texel_mm.
             auto renderer_cost = [&](const sss::FitResult& f) {
-                render::Scene scene;
-                render::Object o;
+                scene::Scene scene;
+                scene::Object o;
                 o.name = "report";
                 o.material.profile = sss::DiffusionProfile{};
                 o.material.profile->gaussians = f.terms;
                 scene.objects.push_back(o);
-                render::ObjectStats st;
+                scene::ObjectStats st;
                 st.mm_per_uv_u = st.mm_per_uv_v = rep_texel_mm * rep_size;
                 st.uv_coverage = 1;
                 st.surface_area_mm2 = st.mm_per_uv_u * st.mm_per_uv_v;

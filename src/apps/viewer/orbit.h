@@ -1,4 +1,4 @@
-// Orbit / pan / zoom of a render::Camera and turning a light's direction, in pixels of mouse
+// Orbit / pan / zoom of a scene::Camera and turning a light's direction, in pixels of mouse
 // motion. The camera is edited in place (no yaw/pitch state), so an untouched camera stays
 // bit-identical to the scene's and the viewer draws exactly what skin-capture draws.
 #pragma once
@@ -9,7 +9,7 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "render/scene.h"
+#include "scene/scene.h"
 
 namespace viewer {
 
@@ -20,7 +20,7 @@ inline glm::vec3 rotate(glm::vec3 v, float angle, glm::vec3 axis) {
 }
 
 // Left drag: turn the camera around its target, about its up vector and its right vector.
-inline void orbit(render::Camera& cam, float dx_px, float dy_px) {
+inline void orbit(scene::Camera& cam, float dx_px, float dy_px) {
     const glm::vec3 up = glm::normalize(cam.up);
     glm::vec3 offset = cam.position - cam.target;
     offset = rotate(offset, -dx_px * kRadiansPerPixel, up);
@@ -35,13 +35,13 @@ inline void orbit(render::Camera& cam, float dx_px, float dy_px) {
 }
 
 // World units per pixel at the target's distance.
-inline float pixel_size(const render::Camera& cam, float height_px) {
+inline float pixel_size(const scene::Camera& cam, float height_px) {
     if (cam.orthographic) return cam.ortho_height / height_px;
     return 2.0f * glm::length(cam.position - cam.target) * std::tan(glm::radians(cam.fov_y_deg) * 0.5f) / height_px;
 }
 
 // Middle drag (or shift + left): slide camera and target in the view plane.
-inline void pan(render::Camera& cam, float dx_px, float dy_px, float height_px) {
+inline void pan(scene::Camera& cam, float dx_px, float dy_px, float height_px) {
     const glm::vec3 forward = glm::normalize(cam.target - cam.position);
     const glm::vec3 right = glm::normalize(glm::cross(forward, cam.up));
     const glm::vec3 up = glm::cross(right, forward);
@@ -51,7 +51,7 @@ inline void pan(render::Camera& cam, float dx_px, float dy_px, float height_px) 
 }
 
 // Scroll: each notch moves 10 % closer (or narrows the orthographic view by 10 %).
-inline void zoom(render::Camera& cam, float notches) {
+inline void zoom(scene::Camera& cam, float notches) {
     const float f = std::pow(0.9f, notches);
     if (cam.orthographic) cam.ortho_height = std::max(cam.ortho_height * f, 1e-4f);
     else cam.position = cam.target + (cam.position - cam.target) * std::max(f, 1e-3f);
@@ -59,7 +59,7 @@ inline void zoom(render::Camera& cam, float notches) {
 
 // Right drag (or ctrl + left): turn a light's direction about the camera's up and right axes,
 // so the light follows the mouse as seen on screen.
-inline glm::vec3 turn_light(glm::vec3 direction, const render::Camera& cam, float dx_px, float dy_px) {
+inline glm::vec3 turn_light(glm::vec3 direction, const scene::Camera& cam, float dx_px, float dy_px) {
     const glm::vec3 forward = glm::normalize(cam.target - cam.position);
     const glm::vec3 right = glm::normalize(glm::cross(forward, cam.up));
     const glm::vec3 up = glm::cross(right, forward);

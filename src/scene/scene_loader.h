@@ -1,13 +1,13 @@
 // Loading scenes (JSON), meshes (glTF via tinygltf) and textures (OpenImageIO). Every failure is a
-// render::SceneError with one line naming the file, the field and the problem.
+// scene::SceneError with one line naming the file, the field and the problem.
 #pragma once
 
 #include <filesystem>
 #include <string_view>
 
-#include "render/scene.h"
+#include "scene/scene.h"
 
-namespace render {
+namespace scene {
 
 Scene load_scene_file(const std::filesystem::path& path);
 // Relative paths in the JSON resolve against base_dir; "embedded:" paths against the embedded assets.
@@ -30,4 +30,4 @@ void flip_uv_v(Mesh& mesh);
 // when such triangles cover more than 0.1 % of the surface (scans collapse a few tiny patches).
 void validate_uv_atlas(const Mesh& mesh, std::string_view origin);
 
-}  // namespace render
+}  // namespace scene

@@ -1,12 +1,12 @@
 // Bad input: each a one-line SceneError naming file, field and problem.
 #include <gtest/gtest.h>
 
-#include "render/image_io.h"
-#include "render/procedural_meshes.h"
-#include "render/scene_loader.h"
+#include "scene/image_io.h"
+#include "scene/procedural_meshes.h"
+#include "scene/scene_loader.h"
 #include "test_scene_helpers.h"
 
-using namespace render;
+using namespace scene;
 namespace fs = std::filesystem;
 
 namespace {

@@ -6,7 +6,7 @@
 #include <string_view>
 #include <vector>
 
-namespace render {
+namespace scene {
 
 struct EmbeddedAsset {
     std::string_view name;     // path relative to assets/, e.g. "scenes/default.json"
@@ -18,4 +18,4 @@ std::optional<std::string_view> find_embedded_asset(std::string_view name);
 
 inline constexpr std::string_view kEmbeddedPrefix = "embedded:";
 
-}  // namespace render
+}  // namespace scene

@@ -3,11 +3,11 @@
 
 #include <gtest/gtest.h>
 
-#include "render/image_io.h"
-#include "render/scene_loader.h"
+#include "scene/image_io.h"
+#include "scene/scene_loader.h"
 #include "test_scene_helpers.h"
 
-using namespace render;
+using namespace scene;
 namespace fs = std::filesystem;
 
 namespace {

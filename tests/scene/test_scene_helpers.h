@@ -9,7 +9,7 @@
 
 #include <gtest/gtest.h>
 
-#include "render/scene.h"
+#include "scene/scene.h"
 
 namespace scene_test {
 
@@ -26,7 +26,7 @@ inline void write_text(const std::filesystem::path& path, const std::string& tex
 }
 
 // Edges (after welding vertices by exact position) -> number of triangles using them.
-inline std::map<std::pair<uint32_t, uint32_t>, int> welded_edge_use(const render::Mesh& mesh) {
+inline std::map<std::pair<uint32_t, uint32_t>, int> welded_edge_use(const scene::Mesh& mesh) {
     std::map<std::tuple<float, float, float>, uint32_t> ids;
     std::vector<uint32_t> weld(mesh.vertices.size());
     for (size_t i = 0; i < mesh.vertices.size(); ++i) {

@@ -1,6 +1,6 @@
-// JSON scene files ("schema": "skin-scene/1", docs/scene-format.md) -> render::Scene.
+// JSON scene files ("schema": "skin-scene/1", docs/scene-format.md) -> scene::Scene.
 // Strict: unknown keys, wrong types and out-of-range numbers are errors naming file and field.
-#include "render/scene_loader.h"
+#include "scene/scene_loader.h"
 
 #include <cmath>
 #include <fstream>
@@ -9,10 +9,10 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
-#include "render/embedded_assets.h"
-#include "render/procedural_meshes.h"
+#include "scene/embedded_assets.h"
+#include "scene/procedural_meshes.h"
 
-namespace render {
+namespace scene {
 
 namespace {
 
@@ -395,4 +395,4 @@ Scene default_scene() {
     return parse_scene_json(*text, std::string(kEmbeddedPrefix) + "scenes", std::string(kEmbeddedPrefix) + "scenes/default.json");
 }
 
-}  // namespace render
+}  // namespace scene

@@ -1,13 +1,13 @@
 // Image files through OpenImageIO. PNG bytes are written as given (already sRGB-encoded); EXR is
 // linear float. Every failure is a one-line SceneError naming the file.
-#include "render/image_io.h"
+#include "scene/image_io.h"
 
 #include <OpenImageIO/imageio.h>
 
-#include "render/scene.h"
-#include "render/scene_loader.h"
+#include "scene/scene.h"
+#include "scene/scene_loader.h"
 
-namespace render {
+namespace scene {
 
 namespace {
 
@@ -95,4 +95,4 @@ Image8 load_image8(const std::filesystem::path& path, bool srgb) {
     return out;
 }
 
-}  // namespace render
+}  // namespace scene

@@ -15,7 +15,7 @@
 
 #include "sss/profile.h"
 
-namespace render {
+namespace scene {
 
 // One-line, user-facing error about the scene or its inputs ("file: field: problem").
 struct SceneError : std::runtime_error {
@@ -99,4 +99,4 @@ struct Scene {
     glm::vec3 background{0.0f};     // linear radiance behind the objects
 };
 
-}  // namespace render
+}  // namespace scene

@@ -1,6 +1,6 @@
 // Procedural meshes (slab, sphere, head-like bust). Closed surfaces are built from latitude-
 // longitude parts whose seam and pole vertices repeat bit-identical positions, so they weld shut.
-#include "render/procedural_meshes.h"
+#include "scene/procedural_meshes.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,9 +8,9 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "render/scene_loader.h"
+#include "scene/scene_loader.h"
 
-namespace render {
+namespace scene {
 
 namespace {
 
@@ -256,4 +256,4 @@ Mesh make_bust(int resolution) {
     return mesh;
 }
 
-}  // namespace render
+}  // namespace scene

@@ -6,11 +6,11 @@
 
 #include <gtest/gtest.h>
 
-#include "render/procedural_meshes.h"
-#include "render/scene_loader.h"
+#include "scene/procedural_meshes.h"
+#include "scene/scene_loader.h"
 #include "test_scene_helpers.h"
 
-using namespace render;
+using namespace scene;
 
 namespace {
 

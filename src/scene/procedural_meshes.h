@@ -5,9 +5,9 @@
 
 #include <glm/glm.hpp>
 
-#include "render/scene.h"
+#include "scene/scene.h"
 
-namespace render {
+namespace scene {
 
 // Flat slab in the z = 0 plane, centred at the origin, normal +z, size_x by size_y world units,
 // with a closed box of `thickness` below it (thickness 0: a single quad grid). The top face maps
@@ -23,4 +23,4 @@ Mesh make_bust(int resolution);
 // Writes a mesh as glTF 2.0 binary (.glb) with POSITION, NORMAL, TANGENT, TEXCOORD_0.
 void write_glb(const Mesh& mesh, const std::filesystem::path& path);
 
-}  // namespace render
+}  // namespace scene

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <vector>
 
-namespace render {
+namespace scene {
 
 struct ImageRgba32f {
     int width = 0, height = 0;
@@ -22,4 +22,4 @@ void write_exr(const std::filesystem::path& path, const ImageRgba32f& image);
 ImageRgba8 read_png(const std::filesystem::path& path);  // any 8-bit image file OIIO reads; RGBA out
 ImageRgba32f read_exr(const std::filesystem::path& path);
 
-}  // namespace render
+}  // namespace scene

@@ -9,10 +9,10 @@
 #include <glm/gtc/type_ptr.hpp>
 #include <tiny_gltf.h>
 
-#include "render/procedural_meshes.h"
-#include "render/scene_loader.h"
+#include "scene/procedural_meshes.h"
+#include "scene/scene_loader.h"
 
-namespace render {
+namespace scene {
 
 namespace {
 
@@ -278,4 +278,4 @@ void write_glb(const Mesh& mesh, const std::filesystem::path& path) {
         throw SceneError(path.string() + ": cannot write glTF binary");
 }
 
-}  // namespace render
+}  // namespace scene

@@ -5,9 +5,9 @@
 #include <string>
 
 
-#include "render/scene_loader.h"
+#include "scene/scene_loader.h"
 
-namespace render {
+namespace scene {
 
 namespace {
 
@@ -126,4 +126,4 @@ void validate_uv_atlas(const Mesh& mesh, std::string_view origin) {
     }
 }
 
-}  // namespace render
+}  // namespace scene
