@@ -18,6 +18,7 @@ find_package(OpenImageIO CONFIG REQUIRED)
 find_package(TinyGLTF CONFIG REQUIRED)
 find_package(Eigen3 CONFIG REQUIRED)
 find_package(TBB CONFIG REQUIRED)
+find_package(embree 3 CONFIG REQUIRED)
 find_package(GTest CONFIG REQUIRED)
 find_package(glfw3 CONFIG)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
@@ -37,7 +38,8 @@ add_subdirectory(src/sss)      # physics: no Vulkan
 add_subdirectory(src/scene)    # scene, meshes, images: no Vulkan
 add_subdirectory(shaders)      # GLSL -> SPIR-V headers at build time
 add_subdirectory(src/gpu)      # thin Vulkan layer
-add_subdirectory(src/render)   # scene, frame plan, passes
+add_subdirectory(src/render)   # frame plan, passes
+add_subdirectory(src/reference) # CPU ground truth: Embree + TBB, no Vulkan
 add_subdirectory(src/apps)     # skin-capture (and later skin-view)
 add_subdirectory(tools)        # sss-fit, make-assets
 

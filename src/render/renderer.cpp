@@ -86,21 +86,6 @@ void begin_rendering(VkCommandBuffer cmd, gpu::Image* color, gpu::Image* depth, 
 
 glm::vec4 rgb4(const sss::Rgb& c, float w = 0) { return {float(c[0]), float(c[1]), float(c[2]), w}; }
 
-struct SceneBounds {
-    glm::vec3 center{0};
-    float radius = 1;
-};
-
-SceneBounds scene_bounds(const std::vector<ObjectStats>& stats) {
-    glm::vec3 lo(1e30f), hi(-1e30f);
-    for (const auto& s : stats) {
-        lo = glm::min(lo, s.center - glm::vec3(s.radius));
-        hi = glm::max(hi, s.center + glm::vec3(s.radius));
-    }
-    if (stats.empty()) return {};
-    return {0.5f * (lo + hi), std::max(0.5f * glm::length(hi - lo) / std::sqrt(3.0f), 1e-6f)};
-}
-
 glm::vec3 any_perpendicular_up(glm::vec3 dir) {
     return std::abs(dir.y) < 0.99f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
 }
@@ -277,17 +262,9 @@ void Renderer::update_uniforms(const FramePlan& plan) {
     const RenderOptions& o = plan.options;
     const Camera& cam = scene_.camera;
     const SceneBounds b = scene_bounds(stats_);
-    const float dist = glm::length(b.center - cam.position);
-    const float far = cam.far_plane > 0 ? cam.far_plane : dist + 2.0f * b.radius;
-    const float near = cam.near_plane > 0 ? cam.near_plane : std::max(far * 1e-4f, dist - 2.0f * b.radius);
-    const float aspect = float(o.width) / float(o.height);
-    glm::mat4 proj = cam.orthographic ? glm::ortho(-0.5f * cam.ortho_height * aspect, 0.5f * cam.ortho_height * aspect,
-                                                   -0.5f * cam.ortho_height, 0.5f * cam.ortho_height, near, far)
-                                      : glm::perspective(glm::radians(cam.fov_y_deg), aspect, near, far);
-    proj[1][1] *= -1.0f;  // Vulkan's framebuffer y points down
     light_clip_.assign(scene_.lights.size(), glm::mat4(1.0f));
     FrameBlock f{};
-    f.view_proj = proj * glm::lookAt(cam.position, cam.target, cam.up);
+    f.view_proj = camera_view_proj(cam, b, o.width, o.height);
     f.camera_position = glm::vec4(cam.position, 1);
     f.ambient = glm::vec4(scene_.ambient, 0);
     f.counts = glm::ivec4(int(scene_.lights.size()), 0, 0, 0);

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <utility>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 namespace scene {
 
 namespace {
@@ -60,6 +62,28 @@ std::vector<ObjectStats> compute_scene_stats(const Scene& scene) {
         out.push_back(s);
     }
     return out;
+}
+
+SceneBounds scene_bounds(const std::vector<ObjectStats>& stats) {
+    glm::vec3 lo(1e30f), hi(-1e30f);
+    for (const auto& s : stats) {
+        lo = glm::min(lo, s.center - glm::vec3(s.radius));
+        hi = glm::max(hi, s.center + glm::vec3(s.radius));
+    }
+    if (stats.empty()) return {};
+    return {0.5f * (lo + hi), std::max(0.5f * glm::length(hi - lo) / std::sqrt(3.0f), 1e-6f)};
+}
+
+glm::mat4 camera_view_proj(const Camera& cam, const SceneBounds& b, uint32_t width, uint32_t height) {
+    const float dist = glm::length(b.center - cam.position);
+    const float far = cam.far_plane > 0 ? cam.far_plane : dist + 2.0f * b.radius;
+    const float near = cam.near_plane > 0 ? cam.near_plane : std::max(far * 1e-4f, dist - 2.0f * b.radius);
+    const float aspect = float(width) / float(height);
+    glm::mat4 proj = cam.orthographic ? glm::ortho(-0.5f * cam.ortho_height * aspect, 0.5f * cam.ortho_height * aspect,
+                                                   -0.5f * cam.ortho_height, 0.5f * cam.ortho_height, near, far)
+                                      : glm::perspective(glm::radians(cam.fov_y_deg), aspect, near, far);
+    proj[1][1] *= -1.0f;  // Vulkan's framebuffer y points down
+    return proj * glm::lookAt(cam.position, cam.target, cam.up);
 }
 
 }  // namespace scene

@@ -2,6 +2,7 @@
 // from, and what the CPU reference and benchmarks report. No Vulkan.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -18,5 +19,18 @@ struct ObjectStats {
     float radius = 0.0f;
 };
 std::vector<ObjectStats> compute_scene_stats(const Scene& scene);
+
+// Bounding sphere of all objects (world units): what the camera's automatic near/far planes and
+// the shadow maps are fitted to.
+struct SceneBounds {
+    glm::vec3 center{0};
+    float radius = 1;
+};
+SceneBounds scene_bounds(const std::vector<ObjectStats>& stats);
+
+// World -> Vulkan clip space of the scene's camera for a width x height frame (depth in [0, 1],
+// y down). The GPU renderer draws with it and the CPU reference casts its pixel rays through its
+// inverse, so both see the same pixel centres.
+glm::mat4 camera_view_proj(const Camera& cam, const SceneBounds& bounds, uint32_t width, uint32_t height);
 
 }  // namespace scene
