@@ -32,6 +32,9 @@ struct ReferenceOptions {
     double sample_spacing_mm = 0;
     size_t max_surface_samples = 20'000'000;
     double epsilon = 0.05;
+    int brute_samples = 256;  // brute: probe samples per pixel
+    int near_samples = 256;   // hierarchical: probe samples where E varies inside the near window
+    double tangent_share = 0; // probe samples per tangent axis (see DiffusionSettings)
     // Photon method: photons per light, gather radius (mm; 0 = automatic).
     uint64_t photons = 2'000'000;
     double gather_radius_mm = 0;
@@ -52,7 +55,7 @@ struct ReferenceFrame {
 
 ReferenceFrame render_reference(const scene::Scene& scene, const ReferenceOptions& options);
 
-// Background radiance where no object is hit, exactly as the GPU clears its HDR target.
+// shaders/tonemap.frag on the CPU: exposure, ACES fit, sRGB, 8 bits.
 scene::ImageRgba8 tonemap(const scene::ImageRgba32f& hdr, float exposure);
 
 // Pixels whose 4-neighbours all show the same object: error metrics leave out silhouette pixels,

@@ -154,20 +154,30 @@ std::vector<SurfacePoint> SceneGeometry::sample_surface(int object, size_t n, ui
     const ObjectData& d = objects_[object];
     std::vector<SurfacePoint> out;
     if (n == 0 || d.area_mm2 <= 0) return out;
-    out.resize(n);
+    out.reserve(n + d.area_cdf.size());
     const double share = d.area_mm2 / double(n);
-    for (size_t i = 0; i < n; ++i) {
-        const double target = (double(i) + hash_uniform(seed, i, 0)) * share;
-        const size_t tri = std::min(size_t(std::upper_bound(d.area_cdf.begin(), d.area_cdf.end(), target) -
-                                           d.area_cdf.begin()),
-                                    d.area_cdf.size() - 1);
-        // Uniform point in the triangle (the square-root warp, pbrt-v4 SampleUniformTriangle).
-        const double u1 = hash_uniform(seed, i, 1), u2 = hash_uniform(seed, i, 2);
-        const double su = std::sqrt(u1);
-        const float b1 = float(su * (1.0 - u2)), b2 = float(su * u2);
-        out[i].hit = surface_at(object, uint32_t(tri), b1, b2);
-        out[i].area_mm2 = share;
+    // Triangle t gets floor(c_t + xi) points, c_t = its expected count (the total stays n on
+    // average), placed by the R2 low-discrepancy sequence [Roberts 2018] with a random offset,
+    // warped into the triangle by the square-root map (pbrt-v4 SampleUniformTriangle), which
+    // preserves area: well stratified inside and across triangles.
+    constexpr double a1 = 0.7548776662466927, a2 = 0.5698402909980532;  // 1/g, 1/g^2, g^3 = g + 1
+    double prev = 0;
+    for (size_t tri = 0; tri < d.area_cdf.size(); ++tri) {
+        const double expected = (d.area_cdf[tri] - prev) / share;
+        prev = d.area_cdf[tri];
+        const size_t count = size_t(expected + hash_uniform(seed, tri, 0));
+        const double o1 = hash_uniform(seed, tri, 1), o2 = hash_uniform(seed, tri, 2);
+        for (size_t k = 0; k < count; ++k) {
+            const double u1 = std::fmod(o1 + a1 * double(k + 1), 1.0), u2 = std::fmod(o2 + a2 * double(k + 1), 1.0);
+            const double su = std::sqrt(u1);
+            SurfacePoint p;
+            p.hit = surface_at(object, uint32_t(tri), float(su * (1.0 - u2)), float(su * u2));
+            p.area_mm2 = share;
+            out.push_back(p);
+        }
     }
+    // The points stand for the whole area exactly.
+    for (SurfacePoint& p : out) p.area_mm2 = d.area_mm2 / double(out.size());
     return out;
 }
 

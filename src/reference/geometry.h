@@ -55,9 +55,9 @@ public:
     // Attributes of a point given by triangle and barycentrics (b1, b2) of vertices 1 and 2.
     SurfaceHit surface_at(int object, uint32_t triangle, float b1, float b2) const;
 
-    // Stratified area-uniform points: point i lands in the triangle whose cumulative-area interval
-    // holds (i + xi_i) / n, then uniformly inside it (xi from a hash of seed and i, so the set is
-    // the same for any thread count).
+    // About n stratified area-uniform points: each triangle gets its share, placed by a
+    // low-discrepancy sequence (random numbers from a hash of seed and triangle, so the set is the
+    // same for any thread count).
     std::vector<SurfacePoint> sample_surface(int object, size_t n, uint64_t seed) const;
 
     double surface_area_mm2(int object) const { return objects_[object].area_mm2; }

@@ -38,7 +38,8 @@ public:
     glm::vec3 specular_radiance(const SurfaceHit& hit, const SurfaceMaterial& m, glm::vec3 to_eye) const;
 
     // Irradiance at normal incidence from light l at P and the unit direction towards it, with
-    // exact visibility (common.glsl light_irradiance).
+    // exact visibility for lights that cast shadows (common.glsl light_irradiance; a light with
+    // cast_shadows false is unshadowed in both renderers, as the scene defines it).
     glm::vec3 light_irradiance(int light, const SurfaceHit& hit, glm::vec3& to_light) const;
 
     float diffuse_fresnel(int object) const { return diffuse_fresnel_[object]; }

@@ -1,0 +1,9 @@
+# CPU reference tests (no Vulkan): diffusion integral, hierarchical method, photon tracing, CLI.
+file(GLOB REFERENCE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+add_executable(reference_tests ${REFERENCE_TEST_SOURCES})
+target_link_libraries(reference_tests PRIVATE reference GTest::gtest_main)
+target_compile_definitions(reference_tests PRIVATE
+  SSS_REFERENCE="$<TARGET_FILE:sss-reference>"
+  SKIN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(reference_tests sss-reference)
+gtest_discover_tests(reference_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

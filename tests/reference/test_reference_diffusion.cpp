@@ -1,0 +1,189 @@
+// The CPU reference's diffusion integral against closed forms (a straight shadow edge on a flat
+// slab), its convergence, the hierarchical method against brute force, and bad input.
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include <algorithm>
+#include <sys/wait.h>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <gtest/gtest.h>
+
+#include "reference/diffusion_integral.h"
+#include "reference/frame.h"
+#include "reference/metrics.h"
+#include "scene/procedural_meshes.h"
+#include "scene/scene_loader.h"
+
+namespace {
+
+// GPU Gems 3 skin (d'Eon & Luebke 2007): six Gaussians, sigma 0.08 ... 2.72 mm.
+sss::DiffusionProfile gpugems_profile() {
+    return sss::load_profile(std::string(SKIN_SOURCE_DIR) + "/assets/profiles/skin-gpugems3.json");
+}
+
+// A 100 x 100 mm slab in z = 0 under collimated light at normal incidence, with an opaque plate at
+// z = 10 mm over x < 0: a straight, perfectly sharp shadow edge along x = 0. No specular layer, so
+// the irradiance entering is exactly 1 (x > 0) or 0 (x < 0).
+scene::Scene edge_scene(const sss::DiffusionProfile& profile) {
+    scene::Scene s;
+    s.origin = "test:edge";
+    s.camera.position = {0, 0, 100};
+    s.camera.orthographic = true;
+    s.camera.ortho_height = 110;
+    scene::Light l;
+    l.direction = {0, 0, -1};
+    l.cast_shadows = true;
+    s.lights.push_back(l);
+    scene::Object slab;
+    slab.name = "slab";
+    slab.mesh = scene::make_slab(100, 100, 0, {1, 1}, 8);
+    slab.material.albedo = glm::vec3(1.0f);
+    slab.material.specular_intensity = 0.0f;
+    slab.material.profile = profile;
+    s.objects.push_back(slab);
+    scene::Object plate;
+    plate.name = "plate";
+    plate.mesh = scene::make_slab(60, 120, 0, {1, 1}, 2);
+    plate.model = glm::translate(glm::mat4(1.0f), glm::vec3(-30, 0, 10));
+    plate.material.specular_intensity = 0.0f;
+    s.objects.push_back(plate);
+    return s;
+}
+
+double phi(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+// Largest |M/ΣW − Σ w Φ(d/σ)/Σ w| over 61 points in ±3 σ_max and the three channels.
+double edge_error(const scene::Scene& s, const sss::DiffusionProfile& p, int samples) {
+    reference::SceneGeometry geo(s);
+    reference::Shading shading(geo);
+    reference::DiffusionSettings ds;
+    ds.brute_samples = samples;
+    const auto est = reference::make_diffusion_estimator(shading, ds);
+    const double smax = std::sqrt(p.gaussians.back().variance_mm2);
+    const sss::Rgb total = p.weight_sum();
+    double worst = 0;
+    for (int i = 0; i <= 60; ++i) {
+        const double d = -3.0 * smax + 6.0 * smax * i / 60.0;
+        const auto hit = geo.intersect({float(d), 0.5f, 5.0f}, {0, 0, -1});
+        EXPECT_TRUE(hit && hit->object == 0);
+        glm::vec3 se;
+        const glm::vec3 M = est->exitance(*hit, se);
+        for (int c = 0; c < 3; ++c) {
+            double expect = 0;
+            for (const auto& g : p.gaussians) expect += g.weights[c] * phi(d / std::sqrt(g.variance_mm2));
+            expect /= total[c];
+            worst = std::max(worst, std::abs(M[c] / total[c] - expect));
+        }
+    }
+    return worst;
+}
+
+reference::ImageError frame_error(const reference::ReferenceFrame& a, const reference::ReferenceFrame& b) {
+    return reference::compare_images(a.diffuse, b.diffuse, reference::interior_mask(b.object_id, b.width, b.height));
+}
+
+}  // namespace
+
+TEST(ReferenceBrute, ShadowEdgeMatchesTheErfSumOfEveryGaussian) {
+    const auto p = gpugems_profile();
+    const double err = edge_error(edge_scene(p), p, 4096);
+    std::printf("brute edge, GPU Gems 3 skin, 4096 samples: max error %.4f %% of the plateau\n", 100 * err);
+    EXPECT_LT(err, 0.005);
+}
+
+TEST(ReferenceBrute, ConvergesAsSamplesRise) {
+    const auto p = gpugems_profile();
+    const scene::Scene s = edge_scene(p);
+    std::array<double, 4> err{};
+    const std::array<int, 4> n{16, 64, 256, 1024};
+    for (int i = 0; i < 4; ++i) {
+        err[i] = edge_error(s, p, n[i]);
+        std::printf("brute edge: %4d samples per point -> max error %.4f %%\n", n[i], 100 * err[i]);
+    }
+    for (int i = 1; i < 4; ++i) EXPECT_LT(err[i], err[i - 1]);
+    EXPECT_LT(err[3], err[0] / 8);  // stratified: faster than 1/sqrt(N) (which would give /8)
+}
+
+TEST(ReferenceHierarchical, WithinOnePercentOfBruteOnSphereAndBust) {
+    const scene::Scene sphere = scene::load_scene_file(std::string(SKIN_SOURCE_DIR) + "/assets/scenes/sphere.json");
+    const scene::Scene bust = scene::default_scene();
+    struct Case {
+        const char* name;
+        const scene::Scene* s;
+        uint32_t w, h;
+    };
+    for (const Case& c : {Case{"sphere", &sphere, 96, 96}, Case{"bust", &bust, 160, 90}}) {
+        reference::ReferenceOptions o;
+        o.width = c.w, o.height = c.h;
+        o.brute_samples = 1024;
+        const auto brute = reference::render_reference(*c.s, o);
+        o.method = reference::Method::Hierarchical;
+        const auto hier = reference::render_reference(*c.s, o);
+        const auto e = frame_error(hier, brute);
+        std::printf("%s %ux%u: hierarchical (eps %.3g sr) vs brute: relative RMS %.3f / %.3f / %.3f %%, energy %.4f / %.4f / %.4f; "
+                    "brute %.2f s, hierarchical %.2f s, brute's own s.e. %.3f %%\n",
+                    c.name, c.w, c.h, o.epsilon, 100 * e.channel[0].relative_rms, 100 * e.channel[1].relative_rms,
+                    100 * e.channel[2].relative_rms, e.channel[0].mean_ratio, e.channel[1].mean_ratio, e.channel[2].mean_ratio,
+                    brute.stats["seconds_total"].get<double>(), hier.stats["seconds_total"].get<double>(),
+                    100 * brute.stats["mean_relative_standard_error"].get<double>());
+        EXPECT_GT(e.pixels, 500u);
+        EXPECT_LT(e.worst_relative_rms(), 0.01) << c.name;
+    }
+}
+
+TEST(ReferenceBadInput, ProfileWithoutMediumForProfileModel) {
+    // The GPU Gems 3 Gaussians are published numbers with no medium behind them.
+    const std::string cmd = std::string(SSS_REFERENCE) + " --scene " + SKIN_SOURCE_DIR +
+                            "/assets/scenes/sphere.json --size 16x16 --profile-model dipole --json 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    std::string out;
+    char buf[512];
+    while (fgets(buf, sizeof buf, p)) out += buf;
+    const int rc = pclose(p);
+    EXPECT_EQ(WEXITSTATUS(rc), 1);
+    EXPECT_NE(out.find("names no medium"), std::string::npos) << out;
+    EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+}
+
+TEST(ReferenceBadInput, TimeLimitTooShort) {
+    const std::string cmd = std::string(SSS_REFERENCE) + " --method hierarchical --size 64x36 --time-limit 0.000001 --json 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    std::string out;
+    char buf[512];
+    while (fgets(buf, sizeof buf, p)) out += buf;
+    const int rc = pclose(p);
+    EXPECT_EQ(WEXITSTATUS(rc), 1);
+    EXPECT_NE(out.find("--time-limit"), std::string::npos) << out;
+    EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+}
+
+TEST(ReferenceProfileModel, DipoleOfAMediumIntegratesToItsTotalReflectance) {
+    // Uniform light on the slab: the exact dipole profile must give M = R_d (its total reflectance).
+    sss::DiffusionProfile p = gpugems_profile();
+    p.eta = 1.3;
+    p.source = {{"sigma_a", {0.032, 0.17, 0.48}}, {"sigma_s_prime", {0.74, 0.88, 1.01}}, {"eta", 1.3}};  // skin1, 1/mm
+    scene::Scene s = edge_scene(p);
+    s.objects.pop_back();  // no plate: uniform irradiance
+    reference::SceneGeometry geo(s);
+    reference::Shading shading(geo);
+    reference::DiffusionSettings ds;
+    ds.brute_samples = 1024;
+    ds.profile_model = sss::ModelKind::Dipole;
+    const auto est = reference::make_diffusion_estimator(shading, ds);
+    sss::MaterialSpec m;
+    m.model = sss::ModelKind::Dipole;
+    m.sigma_a = {0.032, 0.17, 0.48};
+    m.sigma_s_prime = {0.74, 0.88, 1.01};
+    m.eta = 1.3;
+    const sss::Rgb R = sss::model_total_reflectance(m);
+    const auto hit = geo.intersect({0, 0, 5}, {0, 0, -1});
+    glm::vec3 se;
+    const glm::vec3 M = est->exitance(*hit, se);
+    for (int c = 0; c < 3; ++c) {
+        std::printf("dipole skin1 channel %d: M %.5f, R_d %.5f (s.e. %.5f)\n", c, M[c], R[c], se[c]);
+        EXPECT_NEAR(M[c], R[c], 0.003 * R[c] + 3 * se[c]);  // the 1e-5 tail cut-off and the table
+    }
+}
