@@ -126,6 +126,17 @@ double Burley::R(double r) const {
 }
 
 // ---------------------------------------------------------------------------------------------
+Ballistic ballistic_bounces(double tau, double eta_t, double eta_b) {
+    Ballistic out;
+    if (!(tau < kInfinity)) return out;  // semi-infinite: the uncollided beam never returns
+    // Exact Fresnel at normal incidence, seen from inside (relative index 1/eta).
+    const double Ft = fresnel_dielectric(1.0 / eta_t, 1.0), Fb = fresnel_dielectric(1.0 / eta_b, 1.0);
+    const double a = std::exp(-tau), den = 1.0 - Ft * Fb * a * a;  // geometric series of round trips
+    out.R = a * a * Fb * (1.0 - Ft) / den;
+    out.T = a * (1.0 - Fb) / den;
+    return out;
+}
+
 Slab::Slab(double sps, double sa, double thickness, double eta_t, double eta_b)
     : sigma_s_prime(sps), sigma_a(sa), d(thickness), eta_top(eta_t), eta_bottom(eta_b) {
     validate_optical(sps, sa, eta_t, "slab");
@@ -138,18 +149,12 @@ Slab::Slab(double sps, double sa, double thickness, double eta_t, double eta_b)
     zb0 = 2.0 * boundary_A(eta_t) * D;                  // extrapolation distance z_b = 2AD [DJ05]
     zbd = semi_infinite() ? 0.0 : 2.0 * boundary_A(eta_b) * D;
     const double l = 1.0 / sigma_t_prime;
-    if (semi_infinite()) {
-        z0 = l;
-        w = 1.0;
-        ballistic = 0.0;
-    } else {
-        z0 = std::min(l, 0.5 * d);                       // thin-slab regularisation (see header)
-        ballistic = std::exp(-sigma_t_prime * d);
-        w = -std::expm1(-sigma_t_prime * d);             // 1 - e^{-sigma_t' d}
-    }
+    z0 = semi_infinite() ? l : std::min(l, 0.5 * d);     // thin-slab regularisation (see header)
+    const Ballistic bb = ballistic_bounces(semi_infinite() ? kInfinity : sigma_t_prime * d, eta_t, eta_b);
+    ballistic_R = bb.R;
+    ballistic_T = bb.T;
+    w = 1.0 - bb.R - bb.T;                              // interacting fraction
 }
-
-Slab Slab::flipped() const { return Slab(sigma_s_prime, sigma_a, d, semi_infinite() ? eta_top : eta_bottom, eta_top); }
 
 double Slab::R(double r, int max_pairs) const {
     const double pref = alpha_prime * w;
@@ -200,7 +205,7 @@ double Slab::R_hat(double k) const {
         const double L = d + zb0 + zbd;
         v -= image_sum(a1, L, S) + image_sum(a2, L, S);       // i != 0 pairs, summed to infinity
     }
-    return pref * v;
+    return pref * v + ballistic_R;
 }
 
 double Slab::T_hat(double k) const {
@@ -211,12 +216,14 @@ double Slab::T_hat(double k) const {
     const double b1 = d - z0, b2 = d + z0 + 2.0 * zb0;       // b1 > 0 since z0 <= d/2
     double v = 0.5 * (std::exp(-b1 * S) - std::exp(-b2 * S));
     v += image_sum(b2, L, S) - image_sum(b1, L, S);
-    return pref * v + ballistic;
+    return pref * v + ballistic_T;
 }
 
 // ---------------------------------------------------------------------------------------------
 void LayerStack::validate() const {
     if (layers.empty()) throw Error(origin + ": layers: expected at least one layer");
+    if (layers.size() > kMaxLayers)
+        throw Error(origin + ": layers: at most " + std::to_string(kMaxLayers) + " layers, got " + std::to_string(layers.size()));
     for (size_t j = 0; j < layers.size(); ++j) {
         const Layer& L = layers[j];
         const std::string f = origin + ": layers[" + std::to_string(j) + "]";
@@ -234,50 +241,133 @@ void LayerStack::validate() const {
 }
 
 namespace {
-struct StackSlabs {
-    std::vector<Slab> top_lit, bottom_lit;
-};
-StackSlabs make_slabs(const LayerStack& s, int c) {
-    s.validate();
-    StackSlabs out;
-    const size_t n = s.layers.size();
-    for (size_t j = 0; j < n; ++j) {
-        const Layer& L = s.layers[j];
-        const double n_above = j == 0 ? 1.0 : s.layers[j - 1].eta;
-        const double n_below = j + 1 == n ? 1.0 : s.layers[j + 1].eta;
-        Slab slab(L.sigma_s_prime[c], L.sigma_a[c], L.thickness_mm, L.eta / n_above, L.eta / n_below);
-        out.top_lit.push_back(slab);
-        out.bottom_lit.push_back(slab.semi_infinite() ? slab : slab.flipped());
-    }
-    return out;
-}
+// The stack of one channel for the frequency-space solver (see diffusion.h, stack_R_hat).
+struct StackSolver {
+    struct L {
+        double D, sigma_tr, alpha, t, n;  // diffusion coefficient (mm), sigma_tr (1/mm), alpha', thickness (mm), index
+    };
+    std::vector<L> layers;
+    L top{};                              // medium of the top extrapolation segment (averaged, see below)
+    double zb_top = 0, zb_bottom = 0;     // extrapolation distances, mm
+    bool finite = false;
+    size_t js = 0;                        // layer of the source
+    double zs_in_layer = 0;               // its depth below the top of that layer, mm
+    double zs = 0;                        // its depth below the surface, mm
+    double strength = 0;                  // alpha'(z_s) w
+    Ballistic ballistic;
 
-// Recursion from the bottom [DJ05]: returns (R, T) of layers [first, n) lit from above at k.
-std::pair<double, double> combine_from(const StackSlabs& sl, size_t first, double k) {
-    double R = 0, T = 1;  // below the stack: nothing (air), "transmittance of nothing" = 1
-    bool have = false;
-    for (size_t jj = sl.top_lit.size(); jj-- > first;) {
-        const Slab& a = sl.top_lit[jj];
-        const double R1 = a.R_hat(k), T1 = a.T_hat(k);
-        if (!have) {
-            R = R1;
-            T = T1;
-            have = true;
-            continue;
+    StackSolver(const LayerStack& s, int c) {
+        s.validate();
+        const size_t n = s.layers.size();
+        double tau = 0;
+        for (const Layer& Ls : s.layers) {
+            const double st = Ls.sigma_s_prime[c] + Ls.sigma_a[c];
+            layers.push_back({1.0 / (3.0 * st), std::sqrt(3.0 * Ls.sigma_a[c] * st), Ls.sigma_s_prime[c] / st, Ls.thickness_mm, Ls.eta});
+            tau += st * Ls.thickness_mm;  // reduced optical depth (infinite for a semi-infinite stack)
         }
-        const double R1b = sl.bottom_lit[jj].R_hat(k), T1b = sl.bottom_lit[jj].T_hat(k);
-        const double denom = 1.0 - R * R1b;                 // multiple inter-reflections
-        const double Rn = R1 + T1 * R * T1b / denom;        // R_12 = R_1 + T_1 R_2 T_1' / (1 - R_2 R_1')
-        const double Tn = T1 * T / denom;                   // T_12 = T_1 T_2 / (1 - R_2 R_1')
-        R = Rn;
-        T = Tn;
+        finite = s.layers.back().thickness_mm < kInfinity;
+        if (finite) zb_bottom = 2.0 * boundary_A(s.layers[n - 1].eta) * layers[n - 1].D;
+        ballistic = ballistic_bounces(tau, s.layers[0].eta, s.layers[n - 1].eta);
+        // Source at reduced optical depth tau_s = min(1, tau/2) (one reduced mfp, as the dipole's
+        // z_r). Its strength alpha' and the medium of the top extrapolation segment (D, sigma_tr^2)
+        // are averages over that first tau_s, weighted by optical depth: exact for one medium
+        // (the dipole / Slab), continuous in every thickness, and a vanishing top film changes
+        // nothing (the boundary then takes the medium below).
+        const double tau_s = std::min(1.0, 0.5 * tau);
+        double left = tau_s, depth = 0, alpha_sum = 0, D_sum = 0, tr2_sum = 0;
+        for (size_t j = 0; j < n; ++j) {
+            const double st = s.layers[j].sigma_s_prime[c] + s.layers[j].sigma_a[c];
+            const double tj = st * s.layers[j].thickness_mm;
+            const double used = std::min(left, tj);
+            alpha_sum += layers[j].alpha * used;
+            D_sum += layers[j].D * used;
+            tr2_sum += layers[j].sigma_tr * layers[j].sigma_tr * used;
+            if (left <= tj || j + 1 == n) {
+                js = j;
+                zs_in_layer = left / st;
+                zs = depth + zs_in_layer;
+                break;
+            }
+            left -= tj;
+            depth += s.layers[j].thickness_mm;
+        }
+        top = {D_sum / tau_s, std::sqrt(tr2_sum / tau_s), alpha_sum / tau_s, 0.0, s.layers[0].eta};
+        zb_top = 2.0 * boundary_A(s.layers[0].eta) * top.D;  // z_b = 2 A D, top vs air
+        strength = top.alpha * (1.0 - ballistic.R - ballistic.T);
     }
-    return {R, T};
-}
+
+    // A segment of thickness t of layer L: g = D mu tanh(mu t), h = tanh(mu t)/(D mu) (-> t/D as
+    // mu t -> 0), sech(mu t). The admittance Y = J/phi at the far end maps to the near end as
+    // Y' = (g + Y)/(1 + Y h) (Y = inf: Dirichlet, Y' = 1/h), and phi_far/phi_near = sech/(1 + Y h).
+    struct Seg {
+        double g, h, sech;
+    };
+    static Seg segment(const L& l, double mu, double t) {
+        const double x = mu * t;
+        if (x < 1e-8) return {l.D * mu * x, t / l.D, 1.0};
+        const double th = std::tanh(x), e = std::exp(-x);
+        return {l.D * mu * th, th / (l.D * mu), 2.0 * e / (1.0 + e * e)};
+    }
+    static double map_Y(const Seg& s, double Y) { return std::isinf(Y) ? 1.0 / s.h : (s.g + Y) / (1.0 + Y * s.h); }
+    static double phi_ratio(const Seg& s, double Y) { return std::isinf(Y) ? 0.0 : s.sech / (1.0 + Y * s.h); }
+
+    // (R_hat, T_hat) at spatial frequency k, rad/mm, diffuse and ballistic parts.
+    std::pair<double, double> solve(double k) const {
+        const size_t n = layers.size();
+        std::vector<double> mu(n);
+        for (size_t j = 0; j < n; ++j) mu[j] = std::sqrt(layers[j].sigma_tr * layers[j].sigma_tr + k * k);
+        // Upward admittance (upward flux / phi) from the extrapolated top down to the source;
+        // phi ratios phi(top)/phi(bottom) of every segment give phi(0)/phi(z_s).
+        const double mu_top = std::sqrt(top.sigma_tr * top.sigma_tr + k * k);
+        double Yu = map_Y(segment(top, mu_top, zb_top), kInfinity);  // at z = 0
+        const double Y0 = Yu;
+        double phi0_over_phis = 1.0;
+        for (size_t j = 0; j <= js; ++j) {
+            if (j > 0) Yu *= (layers[j - 1].n * layers[j - 1].n) / (layers[j].n * layers[j].n);  // phi/n^2 continuous
+            const double t = j == js ? zs_in_layer : layers[j].t;
+            const Seg sg = segment(layers[j], mu[j], t);
+            phi0_over_phis *= phi_ratio(sg, Yu);
+            Yu = map_Y(sg, Yu);
+            if (j > 0) phi0_over_phis *= (layers[j - 1].n * layers[j - 1].n) / (layers[j].n * layers[j].n);
+        }
+        // Downward admittance from the bottom up to the source.
+        double Yd;
+        double phid_over_phis = 0.0, Ybottom = 0.0;
+        if (!finite) {
+            Yd = layers[n - 1].D * mu[n - 1];  // decaying solution of the semi-infinite layer
+            for (size_t j = n - 1; j > js; --j) {  // up through the layers below the source's
+                const Seg sg = segment(layers[j], mu[j], layers[j].t);
+                if (j != n - 1) Yd = map_Y(sg, Yd);
+                Yd *= (layers[j].n * layers[j].n) / (layers[j - 1].n * layers[j - 1].n);
+            }
+            if (js != n - 1) Yd = map_Y(segment(layers[js], mu[js], layers[js].t - zs_in_layer), Yd);
+        } else {
+            Yd = map_Y(segment(layers[n - 1], mu[n - 1], zb_bottom), kInfinity);  // at the bottom face
+            Ybottom = Yd;
+            double ratio = 1.0;  // phi(bottom)/phi(z_s), accumulated upwards as a product
+            for (size_t j = n - 1; j > js; --j) {
+                const Seg sg = segment(layers[j], mu[j], layers[j].t);
+                ratio *= phi_ratio(sg, Yd);
+                Yd = map_Y(sg, Yd);
+                const double f = (layers[j].n * layers[j].n) / (layers[j - 1].n * layers[j - 1].n);
+                Yd *= f;
+                ratio *= f;
+            }
+            const Seg sg = segment(layers[js], mu[js], layers[js].t - zs_in_layer);
+            ratio *= phi_ratio(sg, Yd);
+            Yd = map_Y(sg, Yd);
+            phid_over_phis = ratio;
+        }
+        const double phis = strength / (Yu + Yd);  // flux jump at the source: J_up + J_down = S
+        const double R = Y0 * phis * phi0_over_phis + ballistic.R;
+        const double T = finite ? Ybottom * phis * phid_over_phis + ballistic.T : 0.0;
+        return {R, T};
+    }
+};
 }  // namespace
 
-double stack_R_hat(const LayerStack& s, int c, double k) { return combine_from(make_slabs(s, c), 0, k).first; }
-double stack_T_hat(const LayerStack& s, int c, double k) { return combine_from(make_slabs(s, c), 0, k).second; }
+double stack_R_hat(const LayerStack& s, int c, double k) { return StackSolver(s, c).solve(k).first; }
+double stack_T_hat(const LayerStack& s, int c, double k) { return StackSolver(s, c).solve(k).second; }
 
 Rgb stack_total_R(const LayerStack& s) {
     Rgb out{};
@@ -287,6 +377,11 @@ Rgb stack_total_R(const LayerStack& s) {
 Rgb stack_total_T(const LayerStack& s) {
     Rgb out{};
     for (int c = 0; c < 3; ++c) out[c] = stack_T_hat(s, c, 0.0);
+    return out;
+}
+Rgb stack_ballistic_R(const LayerStack& s) {
+    Rgb out{};
+    for (int c = 0; c < 3; ++c) out[c] = StackSolver(s, c).ballistic.R;
     return out;
 }
 
@@ -355,17 +450,18 @@ std::vector<double> inverse_hankel(const std::function<double(double)>& F, const
 }
 
 std::vector<double> stack_R(const LayerStack& s, int c, const std::vector<double>& radii) {
-    const StackSlabs sl = make_slabs(s, c);
+    const StackSolver sol(s, c);
+    // Reference: the half-space dipole of the source's layer with the stack's source depth and top
+    // extrapolation distance, in real space (point_flux pair) and frequency space (closed form).
+    const double str = sol.top.sigma_tr, za = sol.zs, zb = sol.zs + 2.0 * sol.zb_top;
     std::vector<double> out(radii.size());
-    const Slab& top = sl.top_lit[0];
-    for (size_t i = 0; i < radii.size(); ++i) out[i] = top.R(radii[i]);
-    if (sl.top_lit.size() == 1) return out;
-    // Delta R(k) = T_1 R_below T_1' / (1 - R_below R_1'): the light that crossed the top layer.
+    for (size_t i = 0; i < radii.size(); ++i) out[i] = sol.strength * (point_flux(za, radii[i], str) + point_flux(zb, radii[i], str));
     auto delta = [&](double k) {
-        const double Rb = combine_from(sl, 1, k).first;
-        const double T1 = top.T_hat(k), T1b = sl.bottom_lit[0].T_hat(k), R1b = sl.bottom_lit[0].R_hat(k);
-        return T1 * Rb * T1b / (1.0 - Rb * R1b);
+        const double S = std::sqrt(str * str + k * k);
+        return sol.solve(k).first - sol.ballistic.R - 0.5 * sol.strength * (std::exp(-za * S) + std::exp(-zb * S));
     };
+    // Is the stack one medium (then the reference is exact and the transform is skipped)?
+    if (std::abs(delta(0.0)) + std::abs(delta(1.0 / sol.zs)) <= 1e-14 * sol.strength) return out;
     double kscale = 0;
     for (const auto& L : s.layers) kscale = std::max(kscale, L.sigma_s_prime[c] + L.sigma_a[c]);
     const std::vector<double> add = inverse_hankel(delta, radii, kscale);
@@ -433,6 +529,8 @@ LayerStack parse_layer_file_text(const std::string& text, const std::string& ori
         } else {
             throw Error(f + ".sigma_s_prime: missing (or give sigma_s and g)");
         }
+        if (e.contains("semi_infinite") && !e["semi_infinite"].is_boolean())
+            throw Error(f + ".semi_infinite: expected true or false");
         const bool semi = e.value("semi_infinite", false);
         if (semi) {
             L.thickness_mm = kInfinity;

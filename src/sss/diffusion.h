@@ -4,6 +4,8 @@
 // Units: coefficients in 1/mm, lengths in mm, R(r) in 1/mm^2 (exitance per unit incident power),
 // k (spatial frequency of the 2-D Fourier/Hankel transform) in rad/mm.
 //
+// [Kienle98] Kienle, Patterson et al., "Noninvasive determination of the optical properties of
+// two-layered turbid media", Appl. Opt. 37, 1998 (diffusion in layers by Fourier transform).
 // Citations: [Jensen01] Jensen, Marschner, Levoy, Hanrahan, SIGGRAPH 2001. [DJ05] Donner, Jensen,
 // "Light Diffusion in Multi-Layered Translucent Materials", SIGGRAPH 2005. [CB15] Christensen,
 // Burley, Pixar Tech Memo 15-04, 2015. [Chiang16] Chiang, Kutz, Burley, SIGGRAPH 2016 talk.
@@ -67,26 +69,33 @@ double burley_albedo_from_single_scattering(double alpha);
 //   R(r) = sum_i (alpha' w/4pi) [ z_r,i (1+s d_r,i) e^{-s d_r,i}/d_r,i^3 - z_v,i (...)/d_v,i^3 ]
 //   T(r) = same with (d - z) in the numerators, d_.,i = sqrt(r^2 + (d - z_.,i)^2)
 // Thin-slab regularisation (project choice, documented in docs/physics.md): the diffusion source
-// sits at z0 = min(1/sigma_t', d), carries the interacting fraction w = 1 - e^{-sigma_t' d}, and the
-// uncollided fraction e^{-sigma_t' d} is transmitted as a delta (k-independent in frequency space).
-// For d >> 1/sigma_t' this is [DJ05] unchanged; for d -> 0 the slab vanishes continuously.
+// sits at z0 = min(1/sigma_t', d/2). The uncollided beam (normal incidence) bounces between the two
+// faces with the exact normal-incidence Fresnel reflectances F_t, F_b seen from inside, a = e^{-sigma_t' d}:
+//   R_ball = a^2 F_b (1 - F_t) / (1 - F_t F_b a^2),   T_ball = a (1 - F_b) / (1 - F_t F_b a^2)
+// (deltas at r = 0, k-independent in frequency space), and the diffusion part carries the rest,
+// w = 1 - R_ball - T_ball. For d >> 1/sigma_t' this is [DJ05] unchanged; as d -> 0, R -> F_b(1-F_t)/(1-F_tF_b).
 // thickness = kInfinity gives the dipole (a semi-infinite layer).
 struct Slab {
     Slab(double sigma_s_prime, double sigma_a, double thickness_mm, double eta_top, double eta_bottom);
     double sigma_s_prime, sigma_a, d, eta_top, eta_bottom;
-    double sigma_t_prime, alpha_prime, sigma_tr, zb0, zbd, z0, w, ballistic;
+    double sigma_t_prime, alpha_prime, sigma_tr, zb0, zbd, z0, w, ballistic_R, ballistic_T;
     bool semi_infinite() const { return !(d < kInfinity); }
-    // Real space, pole sums truncated adaptively (|term| < 1e-13 |sum|, at most max_pairs pairs).
+    // Real space, pole sums truncated adaptively (|term| < 1e-13 |sum|, at most max_pairs pairs);
+    // diffuse parts only (the ballistic deltas at r = 0 are not included).
     double R(double r_mm, int max_pairs = 2000) const;
-    double T(double r_mm, int max_pairs = 2000) const;  // diffuse part only (no ballistic delta)
-    // Frequency space, infinite pole sums in closed form (geometric series); T includes ballistic.
+    double T(double r_mm, int max_pairs = 2000) const;
+    // Frequency space, infinite pole sums in closed form (geometric series); both include ballistic.
     double R_hat(double k) const;
     double T_hat(double k) const;
-    // Same slab lit from below (top and bottom boundaries swapped).
-    Slab flipped() const;
     double total_R() const { return R_hat(0.0); }
     double total_T() const { return T_hat(0.0); }
 };
+
+// Ballistic (uncollided) part of a slab or stack at normal incidence, see Slab.
+struct Ballistic {
+    double R = 0, T = 0;
+};
+Ballistic ballistic_bounces(double optical_depth, double eta_top, double eta_bottom);
 
 // ---- [DJ05] layer stack, combined in frequency space -------------------------------------------
 struct Layer {
@@ -101,15 +110,26 @@ struct LayerStack {
     std::string origin = "layers";
     void validate() const;       // throws sss::Error naming the offending field
 };
-// The stack's top-lit reflectance in frequency space for channel c, by the Kubelka-Munk-type
-// recursion from the bottom [DJ05]:  R_12 = R_1 + T_1 R_2 T_1' / (1 - R_2 R_1'),
-//                                   T_12 = T_1 T_2 / (1 - R_2 R_1')   (primes: lit from below).
+inline constexpr size_t kMaxLayers = 100;  // layer-count cap (validate() says so by name)
+// The stack in frequency space by the exact solution of the diffusion equation per k in the
+// stratified medium ([Kienle98]-type boundary value problem, 2-D Fourier transform in r):
+//   D_j phi'' = (sigma_a,j + D_j k^2) phi - source,   mu_j = sqrt(sigma_tr,j^2 + k^2),
+// extrapolated Dirichlet boundaries phi = 0 at z = -z_b (top, z_b = 2 A(eta_top) D_top) and at
+// d_total + z_bd (finite stacks), flux J = -D phi' continuous and phi/n^2 continuous at every
+// interface (so index-matched layers of one medium are the uncut medium: the layer
+// propagation composes exactly). One point source at reduced optical depth min(1, tau/2) of the
+// stack, strength alpha'(z_s) w (w as for Slab, with the stack's total optical depth); R is the
+// upward flux at z = 0, T the downward flux at the bottom, plus the ballistic deltas.
+// A single layer gives exactly the Slab (multipole with infinitely many poles) / the dipole.
 double stack_R_hat(const LayerStack& s, int channel, double k);
 double stack_T_hat(const LayerStack& s, int channel, double k);
-// Real-space reflectance profile at the given radii: R_top(r) + H^{-1}[R_stack - R_top](r).
+// Real-space reflectance profile at the given radii (diffuse part, no delta):
+// R_ref(r) + H^{-1}[R_hat - ballistic - R_ref_hat](r), R_ref the half-space dipole of the
+// source's layer with the stack's source depth and top boundary (equal to R for one medium).
 std::vector<double> stack_R(const LayerStack& s, int channel, const std::vector<double>& radii_mm);
 Rgb stack_total_R(const LayerStack& s);
 Rgb stack_total_T(const LayerStack& s);
+Rgb stack_ballistic_R(const LayerStack& s);
 // Inverse 2-D Fourier transform of a radial function: f(r) = (1/2pi) int_0^inf F(k) J0(kr) k dk,
 // composite Gauss-Legendre on [0, k_max], panels narrow enough for the largest radius.
 std::vector<double> inverse_hankel(const std::function<double(double)>& F, const std::vector<double>& radii_mm,

@@ -12,6 +12,7 @@ namespace sss {
 
 namespace {
 constexpr double kPi = std::numbers::pi;
+constexpr double kInfinity_fit = std::numeric_limits<double>::infinity();
 const double kGx[4] = {0.1834346424956498, 0.5255324099163290, 0.7966664774136267, 0.9602898564975363};
 const double kGw[4] = {0.3626837833783620, 0.3137066458778873, 0.2223810344533745, 0.1012285362903763};
 }  // namespace
@@ -124,11 +125,36 @@ Rgb fit_errors(const RadialSamples& s, const std::vector<GaussianTerm>& terms) {
 }
 
 namespace {
+double energy_basis(double r, double v) { return std::isinf(r) ? 1.0 : -std::expm1(-r * r / (2.0 * v)); }
+}  // namespace
+
+Rgb energy_errors(const RadialSamples& s, const std::vector<GaussianTerm>& terms) {
+    Rgb e{0, 0, 0};
+    for (size_t i = 0; i < s.energy_r.size(); ++i) {
+        Rgb c{0, 0, 0};
+        for (const auto& t : terms)
+            for (int ch = 0; ch < 3; ++ch) c[ch] += t.weights[ch] * energy_basis(s.energy_r[i], t.variance_mm2);
+        for (int ch = 0; ch < 3; ++ch)
+            if (s.total_reflectance[ch] > 0) e[ch] = std::max(e[ch], std::abs(c[ch] - s.energy[ch][i]) / s.total_reflectance[ch]);
+    }
+    return e;
+}
+
+Rgb energy_ratio(const RadialSamples& s, const std::vector<GaussianTerm>& terms) {
+    Rgb w{0, 0, 0}, out{0, 0, 0};
+    for (const auto& t : terms)
+        for (int c = 0; c < 3; ++c) w[c] += t.weights[c];
+    for (int c = 0; c < 3; ++c) out[c] = s.total_reflectance[c] > 0 ? w[c] / s.total_reflectance[c] : (w[c] > 0 ? kInfinity_fit : 1.0);
+    return out;
+}
+
+namespace {
 
 struct Problem {
     const RadialSamples& s;
     std::array<std::vector<double>, 3> sw;  // sqrt(fit weight) / channel norm
     std::array<bool, 3> active{};
+    Rgb ew{0, 0, 0};                        // weight of the energy rows per channel
     double lv_min, lv_max;
     int evals = 0;
 
@@ -140,6 +166,10 @@ struct Problem {
             sw[c].resize(s.size());
             for (size_t i = 0; i < s.size(); ++i) sw[c][i] = active[c] ? std::sqrt(s.fit_weight[c][i] / n2) : 0.0;
         }
+        // Energy rows: (C_fit - C)/R_total, root-mean-square over the rows.
+        for (int c = 0; c < 3; ++c)
+            ew[c] = (s.total_reflectance[c] > 0 && !s.energy_r.empty())
+                        ? 1.0 / (s.total_reflectance[c] * std::sqrt(double(s.energy_r.size()))) : 0.0;
         lv_min = std::log(s.variance_min);
         lv_max = std::log(s.variance_max);
     }
@@ -147,11 +177,12 @@ struct Problem {
     // Variable projection: weights by NNLS per channel, returns stacked weighted residuals.
     Eigen::VectorXd residual(const std::vector<double>& lv, std::vector<Rgb>* weights = nullptr) {
         ++evals;
-        const size_t K = lv.size(), m = s.size();
+        const size_t K = lv.size(), md = s.size(), me = s.energy_r.size(), m = md + me;
         std::vector<std::vector<double>> basis(K, std::vector<double>(m));
         for (size_t k = 0; k < K; ++k) {
             const double v = std::exp(lv[k]);
-            for (size_t i = 0; i < m; ++i) basis[k][i] = basis_value(s, i, v);
+            for (size_t i = 0; i < md; ++i) basis[k][i] = basis_value(s, i, v);
+            for (size_t i = 0; i < me; ++i) basis[k][md + i] = energy_basis(s.energy_r[i], v);
         }
         Eigen::VectorXd res = Eigen::VectorXd::Zero(3 * m);
         if (weights) weights->assign(K, Rgb{0, 0, 0});
@@ -160,8 +191,9 @@ struct Problem {
             std::vector<std::vector<double>> cols(K, std::vector<double>(m));
             std::vector<double> b(m);
             for (size_t i = 0; i < m; ++i) {
-                b[i] = sw[c][i] * s.value[c][i];
-                for (size_t k = 0; k < K; ++k) cols[k][i] = sw[c][i] * basis[k][i];
+                const double wgt = i < md ? sw[c][i] : ew[c];
+                b[i] = wgt * (i < md ? s.value[c][i] : s.energy[c][i - md]);
+                for (size_t k = 0; k < K; ++k) cols[k][i] = wgt * basis[k][i];
             }
             const std::vector<double> x = nnls(cols, b);
             for (size_t i = 0; i < m; ++i) {
@@ -233,6 +265,8 @@ struct Problem {
         FitResult out;
         for (size_t k = 0; k < lv.size(); ++k) out.terms.push_back({std::exp(lv[k]), w[k]});
         out.error = fit_errors(s, out.terms);
+        out.energy_error = energy_errors(s, out.terms);
+        out.energy_ratio = energy_ratio(s, out.terms);
         return out;
     }
 
@@ -261,7 +295,8 @@ std::vector<double> log_spaced(double v0, double v1, int K) {
 
 std::vector<FitResult> fit_gaussians_chain_impl(const RadialSamples& s, int k_max, double stop_tolerance) {
     if (s.size() == 0) throw Error("fit: empty target profile");
-    if (k_max < 1 || k_max > 64) throw Error("gaussians: K must be in [1, 64], got " + std::to_string(k_max));
+    if (k_max < 1 || k_max > kMaxGaussians)
+        throw Error("gaussians: K must be in [1, " + std::to_string(kMaxGaussians) + "], got " + std::to_string(k_max));
     if (!(s.variance_min > 0) || !(s.variance_max > s.variance_min)) throw Error("fit: invalid variance bounds of the target");
     const auto t0 = std::chrono::steady_clock::now();
     Problem P(s);

@@ -27,6 +27,13 @@ struct RadialSamples {
     std::array<std::vector<double>, 3> fit_weight;// objective weights (= metric, or 1/se^2 for MC)
     std::vector<double> bin_lo, bin_hi;           // non-empty: values are averages over annuli
     Rgb total_reflectance{0, 0, 0};               // of the model (not of the samples)
+    // Energy rows: C_c(r) = int_0^r 2 pi r' R_c dr' (energy within radius r, per unit power
+    // entering) at radii uniform in ln r, the last at r = infinity where C = total_reflectance.
+    // A Gaussian's is exact: C_v(r) = 1 - exp(-r^2/(2v)).
+    std::vector<double> energy_r;                 // mm (the last is kInfinity)
+    std::array<std::vector<double>, 3> energy;    // C_c(energy_r[i])
+    Rgb energy_standard_error{0, 0, 0};           // Monte Carlo: s.e. of the total (for reports)
+    std::array<std::vector<double>, 3> exit_table; // Monte Carlo: exit-direction L/M per bin (1/sr)
     double variance_min = 0, variance_max = 0;    // bounds for the fitted variances, mm^2
     size_t size() const { return r.size(); }
 };
@@ -40,14 +47,31 @@ double basis_value(const RadialSamples& s, size_t i, double variance_mm2);
 
 // e_c of a Gaussian sum against the samples, using the metric weights.
 Rgb fit_errors(const RadialSamples& s, const std::vector<GaussianTerm>& terms);
+// Energy error E_c = max_i |C_fit(r_i) - C_c(r_i)| / R_total,c over the energy rows: the largest
+// misplaced or lost fraction of the light within any radius. The row at r = infinity makes
+// E_c >= |sum_k w_k,c / R_total,c - 1|, so a fit that loses light cannot report a small E_c.
+// It is what a rendered edge shows (an edge response is an integral of C), and finite for
+// profiles whose density diverges at r -> 0 (Monte Carlo single scattering, Burley).
+Rgb energy_errors(const RadialSamples& s, const std::vector<GaussianTerm>& terms);
+// Sum_k w_k,c / R_total,c per channel.
+Rgb energy_ratio(const RadialSamples& s, const std::vector<GaussianTerm>& terms);
 
 struct FitResult {
     std::vector<GaussianTerm> terms;  // sorted by variance
     Rgb error{0, 0, 0};               // e_c per channel
+    Rgb energy_error{0, 0, 0};        // E_c per channel (energy_errors)
+    Rgb energy_ratio{0, 0, 0};        // sum w / R_total per channel
     double seconds = 0;
     int evaluations = 0;
     double max_error() const { return std::max(error[0], std::max(error[1], error[2])); }
 };
+
+// The objective minimised is sum_c [ e_c,w^2 + e_E,c^2 ]: the density residual (metric or
+// chi-square weights, normalised) plus the energy residual (C_fit - C)/R_total over the energy
+// rows, root-mean-square (so its scale matches E_c). Neither alone: the density term alone keeps
+// light-losing fits of near-field spikes; the energy term alone ignores the shape at small r.
+inline constexpr int kMaxGaussians = 16;
+inline constexpr double kMinEnergyRatio = 0.97;  // sss-fit fit refuses a fit keeping less light  // K cap (the renderer blurs at most 8 levels)
 
 // Best K-Gaussian fit.
 FitResult fit_gaussians(const RadialSamples& s, int K);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "sss/media.h"
 
@@ -47,6 +48,16 @@ void MaterialSpec::validate() const {
 }
 
 namespace {
+
+// Reflectance concentrated at r = 0 that the real-space samples do not carry (the uncollided
+// beam reflected by the bottom face of a finite slab, a delta at the entry point).
+Rgb delta_reflectance(const MaterialSpec& m) {
+    Rgb d{0, 0, 0};
+    if (m.model == ModelKind::Multipole)
+        for (int c = 0; c < 3; ++c) d[c] = Slab(m.sigma_s_prime[c], m.sigma_a[c], m.thickness_mm, m.eta, m.eta).ballistic_R;
+    if (m.model == ModelKind::Layered) d = stack_ballistic_R(m.stack);
+    return d;
+}
 
 // Length scales (mm) bracketing the profile, over the three channels.
 void scales(const MaterialSpec& m, double& lo, double& hi) {
@@ -155,6 +166,35 @@ Rgb model_total_reflectance(const MaterialSpec& m) {
     return t;
 }
 
+Rgb model_total_transmittance(const MaterialSpec& m) {
+    m.validate();
+    Rgb t{0, 0, 0};
+    switch (m.model) {
+        case ModelKind::Multipole:
+            for (int c = 0; c < 3; ++c) t[c] = Slab(m.sigma_s_prime[c], m.sigma_a[c], m.thickness_mm, m.eta, m.eta).total_T();
+            break;
+        case ModelKind::Layered: t = stack_total_T(m.stack); break;
+        case ModelKind::MonteCarlo: {
+            const auto mc = run_material_mc(m);
+            for (int c = 0; c < 3; ++c) t[c] = mc[c].transmittance;
+            break;
+        }
+        default: break;
+    }
+    return t;
+}
+
+std::vector<Rgb> evaluate_model_transmittance(const MaterialSpec& m, const std::vector<double>& radii) {
+    std::vector<Rgb> out;
+    if (m.model != ModelKind::Multipole || !(m.thickness_mm < kInfinity)) return out;
+    out.assign(radii.size(), Rgb{0, 0, 0});
+    for (int c = 0; c < 3; ++c) {
+        const Slab s(m.sigma_s_prime[c], m.sigma_a[c], m.thickness_mm, m.eta, m.eta);
+        for (size_t i = 0; i < radii.size(); ++i) out[i][c] = s.T(radii[i]);
+    }
+    return out;
+}
+
 std::array<McResult, 3> run_material_mc(const MaterialSpec& m) {
     std::array<McOptions, 3> opts;
     double r_min = kInfinity, r_max = 0;
@@ -214,7 +254,22 @@ RadialSamples sample_model(const MaterialSpec& m) {
                 s.fit_weight[c].push_back(se > 0 ? 1.0 / (se * se) : 0.0);
             }
         }
-        for (int c = 0; c < 3; ++c) s.total_reflectance[c] = mc[c].total_reflectance;
+        for (int c = 0; c < 3; ++c) {
+            s.total_reflectance[c] = mc[c].total_reflectance;
+            s.energy_standard_error[c] = mc[c].standard_error;
+            s.exit_table[c] = mc[c].exit_radiance;
+        }
+        // Energy rows at the bin edges (exact partial sums of the histogram), then r = infinity.
+        Rgb acc{0, 0, 0};
+        for (size_t b = 0; b + 1 < e.size(); ++b) {
+            s.energy_r.push_back(e[b + 1]);
+            for (int c = 0; c < 3; ++c) {
+                acc[c] += mc[c].profile[b] * std::numbers::pi * (e[b + 1] * e[b + 1] - e[b] * e[b]);
+                s.energy[c].push_back(acc[c]);
+            }
+        }
+        s.energy_r.push_back(kInfinity);
+        for (int c = 0; c < 3; ++c) s.energy[c].push_back(s.total_reflectance[c]);
         s.variance_min = std::pow(0.5 * e[1], 2);
         s.variance_max = std::pow(e.back() / 2.0, 2);
         return s;
@@ -243,6 +298,23 @@ RadialSamples sample_model(const MaterialSpec& m) {
         first = 0;
         last = r.size() - 1;
     }
+    // Energy rows at the panel boundaries of the quadrature (8 nodes per panel, uniform in ln r):
+    // C(r_p) = C(r_lo) + sum of the Gauss-Legendre integrals of 2 pi r R over the panels below,
+    // C(r_lo) ~ pi r_lo^2 R(r_lo) (R is flat or at most ~1/r below r_lo = 1e-3 of the smallest scale).
+    {
+        Rgb acc{};
+        for (int c = 0; c < 3; ++c) acc[c] = std::numbers::pi * r_lo * r_lo * vals[0][c] + delta_reflectance(m)[c];
+        const size_t panels = r.size() / 8;
+        const double u0 = std::log(r_lo), h = (std::log(hi) - u0) / double(panels);
+        for (size_t p = 0; p < panels; ++p) {
+            for (size_t q = 8 * p; q < 8 * p + 8; ++q)
+                for (int c = 0; c < 3; ++c) acc[c] += 2.0 * std::numbers::pi * w[q] * r[q] * vals[q][c];
+            const double rb = std::exp(u0 + double(p + 1) * h);
+            if (8 * p + 7 < first || 8 * p > last) continue;  // outside the trimmed range
+            s.energy_r.push_back(rb);
+            for (int c = 0; c < 3; ++c) s.energy[c].push_back(acc[c]);
+        }
+    }
     for (size_t i = first; i <= last; ++i) {
         s.r.push_back(r[i]);
         s.metric.push_back(w[i] * r[i]);  // int r f dr
@@ -252,6 +324,8 @@ RadialSamples sample_model(const MaterialSpec& m) {
         }
     }
     s.total_reflectance = model_total_reflectance(m);
+    s.energy_r.push_back(kInfinity);
+    for (int c = 0; c < 3; ++c) s.energy[c].push_back(s.total_reflectance[c]);
     s.variance_min = std::pow(std::max(s.r.front(), r_lo), 2);
     s.variance_max = std::pow(s.r.back() / 2.0, 2);
     if (!(s.variance_max > s.variance_min)) s.variance_max = 4 * s.variance_min;

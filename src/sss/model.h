@@ -35,6 +35,10 @@ RadialSamples sample_model(const MaterialSpec& m);
 // R(r) per channel at arbitrary radii, and the model's total reflectance.
 std::vector<Rgb> evaluate_model(const MaterialSpec& m, const std::vector<double>& radii);
 Rgb model_total_reflectance(const MaterialSpec& m);
+// Total transmittance through the bottom of a finite slab or stack (0 for half-spaces), including
+// the ballistic part; and the diffuse T(r) of a single multipole slab (empty otherwise).
+Rgb model_total_transmittance(const MaterialSpec& m);
+std::vector<Rgb> evaluate_model_transmittance(const MaterialSpec& m, const std::vector<double>& radii);
 // Per-channel Monte Carlo of the material (half-space of sigma_s', g = 0, or the layer stack).
 std::array<McResult, 3> run_material_mc(const MaterialSpec& m);
 

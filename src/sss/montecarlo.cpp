@@ -73,9 +73,9 @@ void scatter(double& dx, double& dy, double& dz, double cos_t, double u) {
 }
 
 struct Tally {
-    double R = 0, R2 = 0, T = 0, T2 = 0, events = 0;
+    double R = 0, R2 = 0, T = 0, T2 = 0, events = 0, W_trunc = 0;
     uint64_t truncated = 0;
-    std::vector<double> h, h2;
+    std::vector<double> h, h2, a, a2;  // radial and exit-direction histograms
 };
 
 std::string num(double v) {
@@ -103,7 +103,15 @@ void McOptions::validate() const {
     if (!std::isfinite(eta) || eta <= 0) throw Error("mc: eta: must be finite and positive, got " + num(eta));
     if (!std::isfinite(cos_incidence) || cos_incidence <= 0 || cos_incidence > 1)
         throw Error("mc: cos-incidence: must be in (0, 1], got " + num(cos_incidence));
-    if (samples < 1) throw Error("mc: samples: must be at least 1");
+    // Total internal reflection at entry: a beam from the denser outside (eta < 1) at
+    // sin(theta_0) > eta does not enter at all (Snell: sin(theta_t) = sin(theta_0)/eta > 1).
+    if (eta < 1.0 && 1.0 - cos_incidence * cos_incidence >= eta * eta)
+        throw Error("mc: cos-incidence: " + num(cos_incidence) + " is beyond the critical angle for eta = " + num(eta) +
+                    " (needs cos-incidence > " + num(std::sqrt(1.0 - eta * eta)) + "): total internal reflection, no light enters");
+    if (samples < 1 || samples > kMaxSamples)
+        throw Error("mc: samples: must be in [1, " + std::to_string(kMaxSamples) + "], got " + std::to_string(samples));
+    if (angle_bins < 1 || angle_bins > 1000) throw Error("mc: angle_bins: must be in [1, 1000]");
+    if (max_events < 1) throw Error("mc: max_events: must be at least 1");
     if (bins < 1 || bins > 100000) throw Error("mc: bins: must be in [1, 100000]");
     if (!std::isfinite(r_min_mm) || r_min_mm < 0) throw Error("mc: r_min: must be finite and non-negative");
     if (!std::isfinite(r_max_mm) || r_max_mm < 0) throw Error("mc: r_max: must be finite and non-negative");
@@ -160,6 +168,8 @@ McResult run_monte_carlo(const McOptions& opt) {
         Tally& t = tallies[ch];
         t.h.assign(opt.bins, 0.0);
         t.h2.assign(opt.bins, 0.0);
+        t.a.assign(opt.angle_bins, 0.0);
+        t.a2.assign(opt.angle_bins, 0.0);
         Xoshiro256 rng(opt.seed, ch);
         const uint64_t n0 = ch * kChunk, n1 = std::min(opt.samples, n0 + kChunk);
         for (uint64_t n = n0; n < n1; ++n) {
@@ -180,8 +190,9 @@ McResult run_monte_carlo(const McOptions& opt) {
                     y += dy * tc;
                     z += dz * tc;
                     w *= L.sigma_s / st;  // implicit capture
-                    if (++events > opt.max_events) {
+                    if (++events > opt.max_events) {  // stopped: weight accounted after the loop
                         ++t.truncated;
+                        t.W_trunc += w;
                         break;
                     }
                     if (w < 0.01) {  // Russian roulette
@@ -214,6 +225,11 @@ McResult run_monte_carlo(const McOptions& opt) {
                         t.h[b] += w;
                         t.h2[b] += w * w;
                     }
+                    // Exit direction outside: Snell, sin(theta_o) = eta sin(theta_i).
+                    const double mu_o = matched ? -dz : std::sqrt(std::max(0.0, 1.0 - opt.eta * opt.eta * (1.0 - dz * dz)));
+                    const int ab = std::min(opt.angle_bins - 1, int(mu_o * opt.angle_bins));
+                    t.a[ab] += w;
+                    t.a2[ab] += w * w;
                     break;
                 }
                 if (!up && layer + 1 == nl) {  // bottom of a finite slab
@@ -241,8 +257,8 @@ McResult run_monte_carlo(const McOptions& opt) {
     });
 
     // Ordered reduction (deterministic).
-    double R = 0, R2 = 0, T = 0, T2 = 0, ev = 0;
-    std::vector<double> h(opt.bins, 0.0), h2(opt.bins, 0.0);
+    double R = 0, R2 = 0, T = 0, T2 = 0, ev = 0, W_trunc = 0;
+    std::vector<double> h(opt.bins, 0.0), h2(opt.bins, 0.0), a(opt.angle_bins, 0.0), a2(opt.angle_bins, 0.0);
     for (const Tally& t : tallies) {
         R += t.R;
         R2 += t.R2;
@@ -250,9 +266,14 @@ McResult run_monte_carlo(const McOptions& opt) {
         T2 += t.T2;
         ev += t.events;
         res.truncated += t.truncated;
+        W_trunc += t.W_trunc;
         for (int b = 0; b < opt.bins; ++b) {
             h[b] += t.h[b];
             h2[b] += t.h2[b];
+        }
+        for (int b = 0; b < opt.angle_bins; ++b) {
+            a[b] += t.a[b];
+            a2[b] += t.a2[b];
         }
     }
     const double N = double(opt.samples);
@@ -263,6 +284,35 @@ McResult run_monte_carlo(const McOptions& opt) {
     };
     mean_se(R, R2, res.total_reflectance, res.standard_error);
     mean_se(T, T2, res.transmittance, res.transmittance_error);
+    // Photons stopped by the event cap (see McResult::truncated_weight).
+    res.truncated_weight = W_trunc / N;
+    if (res.truncated_weight > 0) {
+        bool conservative = !(bottom < kInfinity);
+        for (const auto& L : opt.layers) conservative = conservative && L.sigma_a == 0.0;
+        if (conservative) {
+            res.total_reflectance += res.truncated_weight;  // a recurrent walk without loss: all of it returns
+        } else {
+            const double half = 0.5 * res.truncated_weight;
+            res.total_reflectance += half;
+            res.standard_error = std::hypot(res.standard_error, half);
+            if (bottom < kInfinity) {
+                res.transmittance += half;
+                res.transmittance_error = std::hypot(res.transmittance_error, half);
+            }
+        }
+    }
+    // Exit-direction bins: average radiance per unit exitance, L/M = (W_j/W) / (pi dmu^2_j).
+    res.exit_radiance.assign(opt.angle_bins, 0.0);
+    res.exit_radiance_error.assign(opt.angle_bins, 0.0);
+    if (R > 0)
+        for (int b = 0; b < opt.angle_bins; ++b) {
+            const double lo = double(b) / opt.angle_bins, hi = double(b + 1) / opt.angle_bins;
+            double m, se;
+            mean_se(a[b], a2[b], m, se);
+            const double norm = (R / N) * kPi * (hi * hi - lo * lo);
+            res.exit_radiance[b] = m / norm;
+            res.exit_radiance_error[b] = se / norm;
+        }
     res.profile.resize(opt.bins);
     res.profile_error.resize(opt.bins);
     for (int b = 0; b < opt.bins; ++b) {

@@ -21,6 +21,9 @@
 
 namespace sss {
 
+// Largest photon count per run (10^10: hours on this machine; anything larger is an input error).
+inline constexpr uint64_t kMaxSamples = 10000000000ull;
+
 struct McLayer {
     double sigma_s = 0;             // scattering coefficient, 1/mm
     double sigma_a = 0;             // absorption coefficient, 1/mm
@@ -37,7 +40,8 @@ struct McOptions {
     int bins = 64;                  // log-spaced radial bins in [r_min, r_max], plus [0, r_min)
     double r_min_mm = 0;            // 0: automatic (0.01 mfp)
     double r_max_mm = 0;            // 0: automatic
-    uint64_t max_events = 1000000;  // per photon; photons beyond are dropped and counted
+    int angle_bins = 16;            // exit-direction bins, uniform in the outside cosine mu_o on [0, 1]
+    uint64_t max_events = 1000000;  // per photon; photons beyond are stopped, counted and accounted (below)
     void validate() const;
 };
 
@@ -46,10 +50,21 @@ struct McResult {
     double transmittance = 0, transmittance_error = 0;   // through the bottom of a finite slab
     double specular_reflectance = 0;                     // F(eta, mu0) of the incident beam
     uint64_t samples = 0, truncated = 0;
+    // Weight of the photons stopped by the event cap, per photon started. Their fate is unknown:
+    // in a non-absorbing half-space every one of them leaves through the top eventually (the walk
+    // is recurrent and no weight is lost), so it is added to total_reflectance; otherwise half of
+    // it is added to R (and to T for a finite slab) and the half-width is added in quadrature to
+    // standard_error (and transmittance_error), so the interval covers the cap's bias.
+    double truncated_weight = 0;
     double seconds = 0, samples_per_second = 0;
     double mean_events = 0;
     std::vector<double> edges;                           // bins+1 radii, mm (edges[0] = 0)
     std::vector<double> profile, profile_error;          // R(r) bin averages and standard errors, 1/mm^2
+    // Exit directions: bin j covers mu_o in [j/N, (j+1)/N) (mu_o = cosine of the direction after
+    // refraction out of the medium). exit_radiance[j] = average radiance over the bin per unit
+    // diffuse exitance, L/M in 1/sr: (W_j / W) / (pi ((j+1)^2 - j^2)/N^2), so that
+    // sum_j exit_radiance[j] pi ((j+1)^2 - j^2)/N^2 = 1 (the cosine-weighted integral of L/M).
+    std::vector<double> exit_radiance, exit_radiance_error;
 };
 
 McResult run_monte_carlo(const McOptions& options);

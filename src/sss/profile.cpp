@@ -6,6 +6,8 @@
 #include <numbers>
 #include <sstream>
 
+#include "sss/fresnel.h"
+
 namespace sss {
 
 namespace {
@@ -50,12 +52,27 @@ Rgb DiffusionProfile::evaluate(double r_mm) const {
     return s;
 }
 
+double exit_radiance_factor(const DiffusionProfile& p, int c, double mu) {
+    if (!(mu >= 0.0)) mu = 0.0;  // also NaN
+    mu = std::min(mu, 1.0);
+    if (!p.has_exit_table())
+        return (1.0 - fresnel_dielectric(p.eta, mu)) / (std::numbers::pi * (1.0 - diffuse_fresnel_reflectance_exact(p.eta)));
+    const std::vector<double>& v = p.exit_table[size_t(c)];
+    const int n = int(v.size());
+    const double t = mu * n - 0.5;
+    const int i = std::clamp(int(std::floor(t)), 0, n - 2);
+    const double f = t - i;
+    return std::max(0.0, v[size_t(i)] + (v[size_t(i) + 1] - v[size_t(i)]) * f);
+}
+
 DiffusionProfile parse_profile_json(std::string_view text, std::string_view origin) {
     nlohmann::json j;
     try {
         j = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::exception& e) {
-        fail(origin, "json", std::string("malformed JSON (") + e.what() + ")");
+    } catch (const nlohmann::json::parse_error& e) {
+        // Only the byte position: the parser's message quotes the input, which for a binary file
+        // would echo its bytes to the terminal.
+        fail(origin, "json", "malformed JSON (parse error at byte " + std::to_string(e.byte) + ")");
     }
     if (!j.is_object()) fail(origin, "json", "expected an object at top level");
     if (!j.contains("schema") || j["schema"] != "sss-profile/1")
@@ -87,6 +104,29 @@ DiffusionProfile parse_profile_json(std::string_view text, std::string_view orig
     if (j.contains("total_reflectance")) p.total_reflectance = rgb_of(j["total_reflectance"], origin, "total_reflectance");
     if (j.contains("fit_error")) p.fit_error = rgb_of(j["fit_error"], origin, "fit_error");
     if (j.contains("source")) p.source = j["source"];
+    if (j.contains("exit_radiance_factor")) {
+        const auto& e = j["exit_radiance_factor"];
+        if (!e.is_object() || !e.contains("per_sr") || !e["per_sr"].is_array() || e["per_sr"].size() != 3)
+            fail(origin, "exit_radiance_factor", "expected {\"per_sr\": [[r...], [g...], [b...]]}");
+        for (int c = 0; c < 3; ++c) {
+            const auto& row = e["per_sr"][c];
+            const std::string field = "exit_radiance_factor.per_sr[" + std::to_string(c) + "]";
+            if (!row.is_array() || row.size() < 2 || row.size() > 256 || row.size() != e["per_sr"][0].size())
+                fail(origin, field, "expected 2..256 numbers, the same count in every channel");
+            for (size_t i = 0; i < row.size(); ++i) {
+                const double v = finite_number(row[i], origin, field + "[" + std::to_string(i) + "]");
+                if (v < 0.0) fail(origin, field, "must be non-negative");
+                p.exit_table[size_t(c)].push_back(v);
+            }
+            // The table is a radiance per unit exitance: its cosine-weighted integral must be 1
+            // (bin j has projected solid angle pi ((j+1)^2 - j^2)/N^2); 2 % allows the MC noise.
+            double integral = 0;
+            const double n = double(row.size());
+            for (size_t i = 0; i < row.size(); ++i) integral += p.exit_table[size_t(c)][i] * std::numbers::pi * (2.0 * double(i) + 1.0) / (n * n);
+            if (std::abs(integral - 1.0) > 0.02)
+                fail(origin, field, "cosine-weighted integral is " + std::to_string(integral) + ", expected 1 (L/M in 1/sr)");
+        }
+    }
     return p;
 }
 
@@ -109,6 +149,10 @@ std::string profile_to_json(const DiffusionProfile& p) {
     if (p.total_reflectance) j["total_reflectance"] = *p.total_reflectance;
     if (p.fit_error) j["fit_error"] = *p.fit_error;
     j["source"] = p.source;
+    if (p.has_exit_table())
+        j["exit_radiance_factor"] = {
+            {"per_sr", {p.exit_table[0], p.exit_table[1], p.exit_table[2]}},
+            {"cos_theta_o", "bin centres (j + 1/2)/N of the outside exit cosine; L/M in 1/sr, linear between centres"}};
     return j.dump(2) + "\n";
 }
 

@@ -36,12 +36,25 @@ struct DiffusionProfile {
     std::optional<Rgb> total_reflectance;      // of the model the fit was made to, per channel
     std::optional<Rgb> fit_error;              // r-weighted relative L2 error e_c per channel
     nlohmann::json source = nlohmann::json::object();  // provenance: every input of the fit
+    // Optional exit angular distribution from transport (JSON "exit_radiance_factor"): per channel,
+    // N >= 2 values of L/M in 1/sr at the bin centres mu_j = (j + 1/2)/N of the outside exit cosine
+    // (Monte Carlo exit-direction bins, normal incidence). Empty: the diffusion formula (below).
+    std::array<std::vector<double>, 3> exit_table;
+    bool has_exit_table() const { return !exit_table[0].empty(); }
 
     // Total diffuse reflectance of the Gaussian sum itself: sum_k w_k,c.
     Rgb weight_sum() const;
     // R(r) of the Gaussian sum, per channel, in 1/mm^2.
     Rgb evaluate(double r_mm) const;
 };
+
+// Radiance leaving the surface towards cos_theta_o per unit diffuse exitance M, L/M in 1/sr; the
+// one definition the GPU renderer (uploaded as a table to shaders/final.frag) and the CPU reference
+// use. With a transport table: linear interpolation between the bin centres (j + 1/2)/N, linear
+// extrapolation beyond the outer centres, clamped at 0. Without (older files): the diffusion
+// assumption (1 - F(eta, mu_o)) / (pi (1 - F_dr(eta))), F_dr = 2 int F mu dmu (exact), whose
+// cosine-weighted hemispherical integral is 1. cos_theta_o is clamped to [0, 1].
+double exit_radiance_factor(const DiffusionProfile& profile, int channel, double cos_theta_o);
 
 // G(v, r) = exp(-r^2/(2v)) / (2 pi v), v in mm^2, r in mm.
 double gaussian_2d(double variance_mm2, double r_mm);

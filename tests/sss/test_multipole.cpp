@@ -37,31 +37,20 @@ TEST(Multipole, FiniteSlabTotalsMatchRealSpaceIntegrals) {
     const Slab s(2.0, 0.2, 1.5, 1.4, 1.0);
     const double IR = integrate_2d([&](double r) { return s.R(r); }, 1e-6, 100);
     const double IT = integrate_2d([&](double r) { return s.T(r); }, 1e-6, 100);
-    EXPECT_NEAR(IR, s.total_R(), 1e-5);
-    EXPECT_NEAR(IT + s.ballistic, s.total_T(), 1e-5);
+    EXPECT_NEAR(IR + s.ballistic_R, s.total_R(), 1e-5);
+    EXPECT_NEAR(IT + s.ballistic_T, s.total_T(), 1e-5);
 }
 
 TEST(Multipole, NonAbsorbingSlabConservesEnergy) {
     // sigma_a = 0: with the image series summed to infinity, R + T = 1 to rounding for every
-    // thickness; T equals the diffusion answer w (z0 + z_b0)/(d + z_b0 + z_bd) + e^{-sigma_t' d}.
+    // thickness; T equals the diffusion answer w (z0 + z_b0)/(d + z_b0 + z_bd) + T_ball.
     for (double d : {1e-6, 1e-3, 0.1, 1.0, 10.0, 1e3})
         for (double eta : {1.0, 1.4}) {
             const Slab s(1.0, 0.0, d, eta, eta);
             EXPECT_NEAR(s.total_R() + s.total_T(), 1.0, 1e-12) << d;
-            const double T = s.w * (s.z0 + s.zb0) / (d + s.zb0 + s.zbd) + s.ballistic;
+            const double T = s.w * (s.z0 + s.zb0) / (d + s.zb0 + s.zbd) + s.ballistic_T;
             EXPECT_NEAR(s.total_T(), T, 1e-12) << d;
         }
-    // Model accuracy against the transport (MC) for the same slabs, stated in docs/physics.md.
-    for (double d : {1.0, 10.0}) {
-        const Slab s(1.0, 0.0, d, 1.4, 1.4);
-        McOptions o = half_space(1.0, 0.0, 0.0, 1.4);
-        o.layers[0].thickness_mm = d;
-        o.samples = 40000;
-        const McResult mc = run_monte_carlo(o);
-        std::printf("[multipole] sigma_a=0 slab d=%g mfp, eta 1.4: model R=%.4f T=%.4f, MC R=%.4f+-%.4f T=%.4f\n", d,
-                    s.total_R(), s.total_T(), mc.total_reflectance, mc.standard_error, mc.transmittance);
-        EXPECT_NEAR(s.total_R(), mc.total_reflectance, 0.03);  // diffusion accuracy for such slabs
-    }
 }
 
 TEST(Multipole, ThinLimitIsFiniteAndContinuous) {
@@ -78,9 +67,11 @@ TEST(Multipole, ThinLimitIsFiniteAndContinuous) {
         prevR = R;
         prevT = T;
     }
+    // d -> 0: only the two faces remain, R -> F(1 - F)/(1 - F^2), T -> (1 - F)/(1 - F^2), F = ((eta-1)/(eta+1))^2.
     const Slab thin(1.0, 0.1, 1e-6, 1.4, 1.4);
-    EXPECT_LT(thin.total_R(), 1e-5);
-    EXPECT_GT(thin.total_T(), 1 - 1e-5);
+    const double F = std::pow(0.4 / 2.4, 2);
+    EXPECT_NEAR(thin.total_R(), F * (1 - F) / (1 - F * F), 1e-5);
+    EXPECT_NEAR(thin.total_T(), (1 - F) / (1 - F * F), 1e-5);
     // Continuity across the source-depth switch at d = 2 mfp.
     const double l = 1.0 / 1.1;
     const Slab a(1.0, 0.1, 2 * l * (1 - 1e-9), 1.4, 1.4), b(1.0, 0.1, 2 * l * (1 + 1e-9), 1.4, 1.4);
@@ -116,15 +107,86 @@ TEST(Layers, SkinPresetRealSpaceProfileIntegratesToFrequencySpaceTotal) {
     }
 }
 
-TEST(Layers, VanishingTopLayerLeavesTheBottom) {
-    // An epidermis of 1e-6 mm on top of a dermis: the stack must equal the dermis alone.
+TEST(Layers, VanishingTopLayerLeavesTheBottomWithItsBoundary) {
+    // An epidermis of 1e-6 mm on top of a dermis: the stack must equal the dermis alone, with the
+    // eta = 1.4 boundary to air kept (it belongs to the surface, not to the vanishing layer).
     LayerStack s;
     s.layers.push_back({"film", {50, 50, 50}, {2, 2, 2}, 1e-6, 1.4});
     s.layers.push_back({"bulk", {4.5, 4.7, 4.8}, {0.085, 1.0, 25.0}, kInfinity, 1.4});
     for (int c = 0; c < 3; ++c) {
-        // The film's boundary sees eta 1.4 above, the bulk then sees an index-matched interface.
         const double Rs = stack_total_R(s)[c];
-        EXPECT_TRUE(std::isfinite(Rs));
-        EXPECT_NEAR(Rs, Slab(s.layers[1].sigma_s_prime[c], s.layers[1].sigma_a[c], kInfinity, 1.0, 1.0).total_R(), 2e-3);
+        const double Rb = Dipole(s.layers[1].sigma_s_prime[c], s.layers[1].sigma_a[c], 1.4).total();
+        std::printf("[layers] 1e-6 mm film over bulk, channel %d: R %.6f, bulk alone %.6f\n", c, Rs, Rb);
+        EXPECT_NEAR(Rs, Rb, 1e-3 * Rb);  // the film itself is 5e-5 optical depths
+    }
+}
+
+TEST(Layers, OneFiniteLayerIsTheMultipoleSlab) {
+    // The stratified solver with one finite layer against the closed-form infinite pole sums of
+    // Slab (two independent derivations of the same boundary-value problem).
+    for (double d : {0.01, 0.3, 1.0, 5.0}) {
+        LayerStack s;
+        s.layers.push_back({"slab", {1.0, 2.0, 40.0}, {0.05, 0.5, 1.0}, d, 1.4});
+        for (int c = 0; c < 3; ++c) {
+            const Slab sl(s.layers[0].sigma_s_prime[c], s.layers[0].sigma_a[c], d, 1.4, 1.4);
+            for (double k : {0.0, 0.3, 3.0, 30.0}) {
+                EXPECT_NEAR(stack_R_hat(s, c, k), sl.R_hat(k), 1e-12 + 1e-10 * sl.R_hat(k)) << d << " " << c << " " << k;
+                EXPECT_NEAR(stack_T_hat(s, c, k), sl.T_hat(k), 1e-12 + 1e-10 * sl.T_hat(k)) << d << " " << c << " " << k;
+            }
+        }
+    }
+}
+
+TEST(Layers, IdenticalLayersEqualTheUncutMedium) {
+    // sigma_s' = 1, sigma_a = 0.05 /mm, eta 1.3 (the case): 1, 10 and 30 layers of the
+    // medium over a half-space of it must give the half-space's R (total and profile) within 1 %.
+    const Layer bulk{"bulk", {1, 1, 1}, {0.05, 0.05, 0.05}, kInfinity, 1.3};
+    LayerStack uncut;
+    uncut.layers.push_back(bulk);
+    const double R0 = stack_total_R(uncut)[0];
+    EXPECT_NEAR(R0, Dipole(1, 0.05, 1.3).total(), 1e-12);
+    const std::vector<double> radii{0.05, 0.5, 2.0, 8.0};
+    const auto P0 = stack_R(uncut, 0, radii);
+    for (auto [n, t] : {std::pair{1, 0.01}, std::pair{10, 0.1}, std::pair{30, 0.05}}) {
+        LayerStack s;
+        for (int i = 0; i < n; ++i) s.layers.push_back({"cut", {1, 1, 1}, {0.05, 0.05, 0.05}, t, 1.3});
+        s.layers.push_back(bulk);
+        const double R = stack_total_R(s)[0];
+        const auto P = stack_R(s, 0, radii);
+        double worst = 0;
+        for (size_t i = 0; i < radii.size(); ++i) worst = std::max(worst, std::abs(P[i] / P0[i] - 1));
+        std::printf("[layers] %d x %g mm over the bulk: R %.10f (uncut %.10f), profile worst relative %.2e\n", n, t, R, R0, worst);
+        EXPECT_NEAR(R / R0, 1.0, 0.01);
+        EXPECT_LT(worst, 0.01);
+    }
+    // The finite stack too (30 layers, no bulk) against one slab of the same total thickness.
+    LayerStack cut, one;
+    for (int i = 0; i < 30; ++i) cut.layers.push_back({"cut", {1, 1, 1}, {0.05, 0.05, 0.05}, 0.1, 1.3});
+    one.layers.push_back({"slab", {1, 1, 1}, {0.05, 0.05, 0.05}, 3.0, 1.3});
+    EXPECT_NEAR(stack_total_R(cut)[0] / stack_total_R(one)[0], 1.0, 0.01);
+    EXPECT_NEAR(stack_total_T(cut)[0] / stack_total_T(one)[0], 1.0, 0.01);
+}
+
+TEST(Layers, ThinSlabAgainstMonteCarloAtEta14) {
+    // Slab R and T against the project's transport (MC) at eta = 1.4, sigma_a > 0, over
+    // d = 0.01, 0.1, 1, 10 mean free paths. The bounds are the accuracy table of docs/physics.md
+    // (section 1); the measured errors are printed.
+    const double sps = 1.0, sa = 0.05, mfp = 1.0 / (sps + sa);
+    struct Case {
+        double d_mfp, bound_R, bound_T;
+    };
+    for (const Case& k : {Case{0.01, 0.003, 0.003}, Case{0.1, 0.006, 0.01}, Case{1.0, 0.02, 0.03}, Case{10.0, 0.015, 0.005}}) {
+        const double d = k.d_mfp * mfp;
+        const Slab s(sps, sa, d, 1.4, 1.4);
+        McOptions o = half_space(sps, sa, 0.0, 1.4);
+        o.layers[0].thickness_mm = d;
+        o.samples = 40000;
+        o.seed = 1401;
+        const McResult mc = run_monte_carlo(o);
+        const double eR = s.total_R() - mc.total_reflectance, eT = s.total_T() - mc.transmittance;
+        std::printf("[multipole] eta 1.4 slab d = %g mfp: model R %.4f T %.4f | MC R %.4f +- %.4f T %.4f +- %.4f | error R %+.4f T %+.4f\n",
+                    k.d_mfp, s.total_R(), s.total_T(), mc.total_reflectance, mc.standard_error, mc.transmittance, mc.transmittance_error, eR, eT);
+        EXPECT_LT(std::abs(eR), k.bound_R) << k.d_mfp;
+        EXPECT_LT(std::abs(eT), k.bound_T) << k.d_mfp;
     }
 }

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cerrno>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -53,6 +54,25 @@ Rgb parse_rgb(const std::string& text, const std::string& what) {
     return {v[0], v[1], v[2]};
 }
 
+// A photon count: a plain decimal integer in [1, kMaxSamples] (no sign, fraction, exponent or
+// wrap-around: CLI11's unsigned conversion would turn "-5" into 2^64 - 5).
+std::string num_text(double v) {
+    std::ostringstream o;
+    o << v;
+    return o.str();
+}
+
+uint64_t parse_samples(const std::string& text, const std::string& what) {
+    bool digits = !text.empty() && text.size() <= 20;
+    for (char ch : text) digits = digits && ch >= '0' && ch <= '9';
+    if (!digits) throw Error(what + ": expected a positive whole number of photons, got '" + text + "'");
+    errno = 0;
+    const unsigned long long v = std::strtoull(text.c_str(), nullptr, 10);
+    if (errno == ERANGE || v < 1 || v > kMaxSamples)
+        throw Error(what + ": must be in [1, " + std::to_string(kMaxSamples) + "], got '" + text + "'");
+    return v;
+}
+
 nlohmann::json rgb_json(const Rgb& v) { return nlohmann::json::array({v[0], v[1], v[2]}); }
 
 // Material options shared by fit / profile / report.
@@ -62,6 +82,7 @@ struct MaterialArgs {
     double concentration = 1.0;
     std::string model = "dipole";
     std::string thickness;
+    std::string samples_text;
     uint64_t samples = 200000, seed = 1;
     int bins = 48;
 
@@ -79,12 +100,13 @@ struct MaterialArgs {
         app->add_option("--concentration", concentration, "scale all coefficients (dilution), default 1");
         if (with_model) app->add_option("--model", model, "dipole | burley | multipole | mc");
         app->add_option("--thickness", thickness, "slab thickness in mm for --model multipole / mc");
-        app->add_option("--samples", samples, "Monte Carlo photons per channel (--model mc)");
+        app->add_option("--samples", samples_text, "Monte Carlo photons per channel (--model mc, default 200000)");
         app->add_option("--seed", seed, "Monte Carlo seed");
         app->add_option("--bins", bins, "Monte Carlo radial bins");
     }
 
-    MaterialSpec build(nlohmann::json& source) const {
+    MaterialSpec build(nlohmann::json& source) {
+        if (!samples_text.empty()) samples = parse_samples(samples_text, "samples");
         MaterialSpec m;
         int given = !material.empty() + !mix.empty() + (!sps.empty() || !ss.empty()) + !layers.empty() + !preset.empty() + !target.empty();
         if (given == 0) throw Error("material: give one of --material, --mix, --sigma-s-prime/--sigma-a, --layers, --preset, --target-profile");
@@ -138,6 +160,9 @@ struct MaterialArgs {
             }
             if (!std::isfinite(concentration) || concentration < 0) throw Error("concentration: must be finite and non-negative");
             med = scaled(med, concentration);
+            for (int c = 0; c < 3; ++c)
+                if (!std::isfinite(med.sigma_s_prime[c] + med.sigma_a[c]))
+                    throw Error("concentration: " + num_text(concentration) + " makes the coefficients overflow (not finite)");
             if (concentration != 1.0) source["concentration"] = concentration;
             m.sigma_s_prime = med.sigma_s_prime;
             m.sigma_a = med.sigma_a;
@@ -198,17 +223,27 @@ DiffusionProfile to_profile(const FitResult& f, const RadialSamples& s, double e
     p.total_reflectance = s.total_reflectance;
     p.fit_error = f.error;
     p.source = source;
+    p.exit_table = s.exit_table;
     return p;
 }
 
 int cmd_list() {
-    std::cout << std::left << std::setw(28) << "key" << std::setw(16) << "table" << "sigma_s' (1/mm)                 sigma_a (1/mm)                  eta\n";
+    // Column widths from the content, so no entry runs into the next column.
+    std::vector<std::array<std::string, 5>> rows{{"key", "table", "sigma_s' (1/mm)", "sigma_a (1/mm)", "eta"}};
     for (const auto& m : all_media()) {
         const char* t = m.table == MediaTable::Jensen2001 ? "Jensen2001" : m.table == MediaTable::Narasimhan2006 ? "Narasimhan2006" : "project";
-        std::ostringstream a, b;
+        std::ostringstream a, b, e;
         a << m.sigma_s_prime[0] << "," << m.sigma_s_prime[1] << "," << m.sigma_s_prime[2];
         b << m.sigma_a[0] << "," << m.sigma_a[1] << "," << m.sigma_a[2];
-        std::cout << std::left << std::setw(28) << m.key << std::setw(16) << t << std::setw(32) << a.str() << std::setw(32) << b.str() << m.eta << "\n";
+        e << m.eta;
+        rows.push_back({m.key, t, a.str(), b.str(), e.str()});
+    }
+    std::array<size_t, 5> w{};
+    for (const auto& r : rows)
+        for (size_t i = 0; i < 5; ++i) w[i] = std::max(w[i], r[i].size());
+    for (const auto& r : rows) {
+        for (size_t i = 0; i < 4; ++i) std::cout << std::left << std::setw(int(w[i] + 2)) << r[i];
+        std::cout << r[4] << "\n";
     }
     return 0;
 }
@@ -246,6 +281,7 @@ int main(int argc, char** argv) {
     std::string mc_albedo, mc_sps, mc_sa, mc_g = "0", mc_thick;
     double mc_eta = 1.0, mc_mu = 1.0;
     uint64_t mc_samples = 100000, mc_seed = 1;
+    std::string mc_samples_text;
     bool mc_json = false;
     mc->add_option("--albedo", mc_albedo, "single-scattering albedo (sigma_t = 1/mm)");
     mc->add_option("--sigma-s-prime", mc_sps, "scattering r,g,b in 1/mm (with --g: sigma_s; default g = 0)");
@@ -254,7 +290,7 @@ int main(int argc, char** argv) {
     mc->add_option("--eta", mc_eta, "relative index of refraction (1 = index matched)");
     mc->add_option("--cos-incidence", mc_mu, "incidence cosine mu0 in (0, 1]");
     mc->add_option("--thickness", mc_thick, "slab thickness in mm (default: half-space)");
-    mc->add_option("--samples", mc_samples, "photons");
+    mc->add_option("--samples", mc_samples_text, "photons (default 100000)");
     mc->add_option("--seed", mc_seed, "seed");
     mc->add_flag("--json", mc_json, "JSON output");
 
@@ -290,17 +326,51 @@ int main(int argc, char** argv) {
 
         if (fit->parsed()) {
             if (optK->count() == 0 && optT->count() == 0) throw Error("gaussians: give --gaussians K or --tolerance E");
+            if (optK->count() && (K < 1 || K > kMaxGaussians))
+                throw Error("gaussians: K must be in [1, " + std::to_string(kMaxGaussians) + "], got " + std::to_string(K));
             nlohmann::json source;
             const MaterialSpec m = fa.build(source);
             const RadialSamples s = sample_model(m);
             FitResult f = optK->count() ? fit_gaussians(s, K) : fit_gaussians_tolerance(s, tolerance);
-            source["fit"] = {{"gaussians", f.terms.size()}, {"metric", "e_c = sqrt(int r (R-G)^2 dr / int r R^2 dr)"},
+            // A fit must keep the light: sum w / R_total >= 0.97 in every channel, else it fails
+            // (for a layer stack naming its thinnest layer, whose near-field spike is the usual cause).
+            for (int c = 0; c < 3; ++c)
+                if (f.energy_ratio[c] < kMinEnergyRatio) {
+                    std::ostringstream msg;
+                    msg << "gaussians: the K = " << f.terms.size() << " fit keeps " << f.energy_ratio[c] << " of the light in channel " << c
+                        << " (needs >= " << kMinEnergyRatio << ")";
+                    if (!m.stack.layers.empty()) {
+                        size_t thin = 0;
+                        for (size_t j = 0; j < m.stack.layers.size(); ++j)
+                            if (m.stack.layers[j].thickness_mm < m.stack.layers[thin].thickness_mm) thin = j;
+                        msg << "; layers[" << thin << "] '" << m.stack.layers[thin].name << "' (" << m.stack.layers[thin].thickness_mm << " mm) is too thin to fit";
+                    }
+                    msg << "; try more Gaussians";
+                    throw Error(msg.str());
+                }
+            source["fit"] = {{"gaussians", f.terms.size()},
+                             {"objective", "sum_c e_c^2 + E_c,rms^2 (density and energy-within-radius residuals)"},
+                             {"metric", "e_c = sqrt(int r (R-G)^2 dr / int r R^2 dr); E_c = max_r |C_fit(r) - C(r)| / R_total, C(r) = energy within r"},
+                             {"density_error", rgb_json(f.error)},
+                             {"energy_error", rgb_json(f.energy_error)},
+                             {"energy_ratio", rgb_json(f.energy_ratio)},
                              {"radii_mm", {s.r.front(), s.r.back()}}, {"samples", s.size()}, {"seconds", f.seconds}};
+            if (m.model == ModelKind::MonteCarlo) {
+                source["fitted_to"] = "transport: the project's Monte Carlo radial histogram (sss::run_monte_carlo), exit directions tallied";
+                source["error_against_transport"] = {{"energy_error", rgb_json(f.energy_error)},
+                                                     {"energy_ratio", rgb_json(f.energy_ratio)},
+                                                     {"mc_total_reflectance", rgb_json(s.total_reflectance)},
+                                                     {"mc_standard_error", rgb_json(s.energy_standard_error)}};
+            } else {
+                source["fitted_to"] = "the " + model_name(m.model) + " diffusion model (not transport; see docs/physics.md)";
+            }
             if (optT->count()) source["fit"]["tolerance"] = tolerance;
             source["tool"] = "sss-fit (skin_sss)";
             const DiffusionProfile p = to_profile(f, s, m.eta, source);
             save_profile(p, out_path);
             std::cout << "wrote " << out_path << ": K = " << f.terms.size() << ", e_c = " << f.error[0] << " " << f.error[1] << " " << f.error[2]
+                      << ", energy error E_c = " << f.energy_error[0] << " " << f.energy_error[1] << " " << f.energy_error[2]
+                      << ", sum w / R_total = " << f.energy_ratio[0] << " " << f.energy_ratio[1] << " " << f.energy_ratio[2]
                       << ", total reflectance = " << s.total_reflectance[0] << " " << s.total_reflectance[1] << " " << s.total_reflectance[2]
                       << ", fit " << f.seconds << " s\n";
             if (!plot_path.empty()) {
@@ -319,25 +389,39 @@ int main(int argc, char** argv) {
                 if (!std::isfinite(r) || r < 0) throw Error("radii: must be finite and non-negative");
             const auto vals = evaluate_model(m, radii);
             const Rgb tot = model_total_reflectance(m);
+            const Rgb totT = model_total_transmittance(m);
+            const auto tvals = evaluate_model_transmittance(m, radii);  // single multipole slab only
+            const bool finite = m.thickness_mm < kInfinity || (!m.stack.layers.empty() && m.stack.layers.back().thickness_mm < kInfinity);
             if (json_out) {
                 nlohmann::json j;
                 j["model"] = source["model"];
-                j["units"] = {{"r", "mm"}, {"R", "1/mm^2"}};
+                j["units"] = {{"r", "mm"}, {"R", "1/mm^2"}, {"T", "1/mm^2"}};
                 j["radii_mm"] = radii;
                 j["R"] = nlohmann::json::array();
                 for (const auto& v : vals) j["R"].push_back(rgb_json(v));
                 j["total_reflectance"] = rgb_json(tot);
+                if (!tvals.empty()) {
+                    j["T"] = nlohmann::json::array();
+                    for (const auto& v : tvals) j["T"].push_back(rgb_json(v));
+                }
+                if (finite) j["total_transmittance"] = rgb_json(totT);
                 j["source"] = source;
                 std::cout << j.dump(2) << "\n";
             } else {
-                std::cout << "r_mm,R_r,R_g,R_b\n" << std::setprecision(10);
-                for (size_t i = 0; i < radii.size(); ++i) std::cout << radii[i] << "," << vals[i][0] << "," << vals[i][1] << "," << vals[i][2] << "\n";
+                std::cout << "r_mm,R_r,R_g,R_b" << (tvals.empty() ? "" : ",T_r,T_g,T_b") << "\n" << std::setprecision(10);
+                for (size_t i = 0; i < radii.size(); ++i) {
+                    std::cout << radii[i] << "," << vals[i][0] << "," << vals[i][1] << "," << vals[i][2];
+                    if (!tvals.empty()) std::cout << "," << tvals[i][0] << "," << tvals[i][1] << "," << tvals[i][2];
+                    std::cout << "\n";
+                }
                 std::cout << "total_reflectance," << tot[0] << "," << tot[1] << "," << tot[2] << "\n";
+                if (finite) std::cout << "total_transmittance," << totT[0] << "," << totT[1] << "," << totT[2] << "\n";
             }
             return 0;
         }
 
         if (mc->parsed()) {
+            if (!mc_samples_text.empty()) mc_samples = parse_samples(mc_samples_text, "samples");
             std::vector<McOptions> runs;
             const bool scalar = !mc_albedo.empty();
             if (scalar == !mc_sps.empty()) throw Error("mc: give either --albedo A or --sigma-s-prime and --sigma-a");
@@ -424,22 +508,28 @@ int main(int argc, char** argv) {
                     }
                 return std::pair{passes, fetches};
             };
-            std::ostringstream csv;
-            csv << "K,e_r,e_g,e_b,fit_seconds,blur_passes,fetches_per_texel\n";
-            std::cout << "Fit of the " << source["model"].get<std::string>() << " profile, metric e_c = sqrt(int r (R-G)^2 dr / int r R^2 dr)\n";
-            std::cout << "Renderer cost from its frame plan at " << rep_size << "^2 texels of " << rep_texel_mm
-                      << " mm: 1-D blur passes, and bilinear fetches per irradiance texel over all of them (taps + stretch lookup)\n";
-            std::cout << " K    e_r        e_g        e_b        fit_s     passes  fetches/texel\n";
-            for (size_t k = 0; k < chain.size(); ++k) {
-                const auto& f = chain[k];
-                const int Kk = int(k + 1);
-                const auto [passes, fetches] = renderer_cost(f);
-                std::cout << std::setw(2) << Kk << "  " << std::scientific << std::setprecision(3) << f.error[0] << "  " << f.error[1] << "  " << f.error[2] << "  "
-                          << std::fixed << std::setprecision(4) << f.seconds << "   " << std::setw(4) << passes << "   " << std::setw(9) << std::setprecision(2) << fetches << "\n";
-                csv << Kk << "," << f.error[0] << "," << f.error[1] << "," << f.error[2] << "," << f.seconds << "," << passes << "," << fetches << "\n";
+            // Renderer time per fetch from the benchmark data kept in the repository: the floor pass
+            // (one texelFetch per texel of a 1024^2 irradiance, lavapipe, docs/bench-render.json).
+            double ms_per_fetch_1024 = -1;
+            {
+                std::ifstream bj(SSS_FIT_BENCH_JSON);
+                if (bj) {
+                    try {
+                        const auto j = nlohmann::json::parse(bj);
+                        if (j.contains("floor_copy_ms") && j["floor_copy_ms"].is_number()) ms_per_fetch_1024 = j["floor_copy_ms"].get<double>();
+                    } catch (const nlohmann::json::exception&) {
+                    }
+                }
             }
-            // Models against Monte Carlo (only for homogeneous media or layer stacks).
+            const double ms_scale = ms_per_fetch_1024 > 0 ? ms_per_fetch_1024 * double(rep_size) * rep_size / (1024.0 * 1024.0) : -1;
+
+            // Models against Monte Carlo (only for homogeneous media or layer stacks): profile error
+            // e_c, energy error E_c (max over the MC bin edges and r = infinity), total R.
             std::ostringstream mcsv;
+            double model_energy_error = -1;  // of the fitted model against transport (max over channels)
+            std::string model_error_what;
+            std::vector<std::string> model_lines;
+            Rgb mc_se{0, 0, 0};
             if (m.model != ModelKind::Gaussians) {
                 MaterialSpec mcs = m;
                 mcs.model = ModelKind::MonteCarlo;
@@ -447,6 +537,7 @@ int main(int argc, char** argv) {
                 mcs.mc_seed = ra.seed;
                 mcs.mc_bins = ra.bins;
                 const RadialSamples ref = sample_model(mcs);
+                mc_se = ref.energy_standard_error;
                 std::vector<std::pair<std::string, MaterialSpec>> models;
                 if (m.stack.layers.empty()) {
                     for (auto k : {ModelKind::Dipole, ModelKind::Burley, ModelKind::Multipole}) {
@@ -459,10 +550,7 @@ int main(int argc, char** argv) {
                     x.model = ModelKind::Layered;
                     models.push_back({"multipole-layers", x});
                 }
-                std::cout << "\nModels against Monte Carlo (" << ra.samples << " photons/channel, seed " << ra.seed << "; MC total R +- 1 s.e.: ";
-                for (int c = 0; c < 3; ++c) std::cout << std::setprecision(4) << ref.total_reflectance[c] << " ";
-                std::cout << ")\n model              Rd_r     Rd_g     Rd_b     relRd_r  relRd_g  relRd_b  e_r      e_g      e_b\n";
-                mcsv << "model,Rd_r,Rd_g,Rd_b,rel_err_Rd_r,rel_err_Rd_g,rel_err_Rd_b,profile_e_r,profile_e_g,profile_e_b\n";
+                mcsv << "model,Rd_r,Rd_g,Rd_b,rel_err_Rd_r,rel_err_Rd_g,rel_err_Rd_b,profile_e_r,profile_e_g,profile_e_b,energy_E_r,energy_E_g,energy_E_b\n";
                 for (auto& [name, x] : models) {
                     // Model averaged over each MC annulus (4-point Gauss-Legendre in r^2).
                     std::vector<double> rr;
@@ -474,7 +562,10 @@ int main(int argc, char** argv) {
                     }
                     const auto v = evaluate_model(x, rr);
                     const Rgb tot = model_total_reflectance(x);
-                    Rgb num{0, 0, 0}, den{0, 0, 0}, rel{};
+                    Rgb num{0, 0, 0}, den{0, 0, 0}, rel{}, E{0, 0, 0}, C{0, 0, 0};
+                    if (x.model == ModelKind::Multipole && x.thickness_mm < kInfinity)  // the ballistic delta at r = 0
+                        for (int c = 0; c < 3; ++c) C[c] = Slab(x.sigma_s_prime[c], x.sigma_a[c], x.thickness_mm, x.eta, x.eta).ballistic_R;
+                    if (x.model == ModelKind::Layered) C = stack_ballistic_R(x.stack);
                     for (size_t i = 0; i < ref.size(); ++i) {
                         Rgb avg{0, 0, 0};
                         int n = 0;
@@ -485,22 +576,72 @@ int main(int argc, char** argv) {
                             const double d = avg[c] - ref.value[c][i];
                             num[c] += ref.metric[i] * d * d;
                             den[c] += ref.metric[i] * ref.value[c][i] * ref.value[c][i];
+                            C[c] += avg[c] * 2.0 * ref.metric[i] * std::numbers::pi;  // area of the annulus = 2 pi int r dr
+                            E[c] = std::max(E[c], std::abs(C[c] - ref.energy[c][i]) / ref.total_reflectance[c]);
                         }
                     }
                     Rgb e{};
                     for (int c = 0; c < 3; ++c) {
                         e[c] = den[c] > 0 ? std::sqrt(num[c] / den[c]) : 0;
                         rel[c] = ref.total_reflectance[c] > 0 ? tot[c] / ref.total_reflectance[c] - 1 : 0;
+                        E[c] = std::max(E[c], std::abs(tot[c] - ref.total_reflectance[c]) / ref.total_reflectance[c]);
                     }
-                    std::cout << " " << std::left << std::setw(18) << name << std::right << std::fixed << std::setprecision(4);
-                    for (double t : tot) std::cout << " " << std::setw(8) << t;
-                    std::cout << std::showpos;
-                    for (double t : rel) std::cout << " " << std::setw(8) << t;
-                    std::cout << std::noshowpos;
-                    for (double t : e) std::cout << " " << std::setw(8) << t;
-                    std::cout << "\n";
-                    mcsv << name << "," << tot[0] << "," << tot[1] << "," << tot[2] << "," << rel[0] << "," << rel[1] << "," << rel[2] << "," << e[0] << "," << e[1] << "," << e[2] << "\n";
+                    std::ostringstream line;
+                    line << " " << std::left << std::setw(18) << name << std::right << std::fixed << std::setprecision(4);
+                    for (double t : tot) line << " " << std::setw(8) << t;
+                    line << std::showpos;
+                    for (double t : rel) line << " " << std::setw(8) << t;
+                    line << std::noshowpos;
+                    for (double t : e) line << " " << std::setw(8) << t;
+                    for (double t : E) line << " " << std::setw(8) << t;
+                    model_lines.push_back(line.str());
+                    mcsv << name << "," << tot[0] << "," << tot[1] << "," << tot[2] << "," << rel[0] << "," << rel[1] << "," << rel[2] << "," << e[0] << "," << e[1] << "," << e[2]
+                         << "," << E[0] << "," << E[1] << "," << E[2] << "\n";
+                    const bool fitted = (m.model == x.model) || (m.model == ModelKind::Layered && x.model == ModelKind::Layered);
+                    if (fitted) {
+                        model_energy_error = std::max({E[0], E[1], E[2]});
+                        model_error_what = name + " against Monte Carlo";
+                    }
                 }
+                if (m.model == ModelKind::MonteCarlo) {  // the target is transport: its error is the MC noise
+                    model_energy_error = 0;
+                    for (int c = 0; c < 3; ++c) model_energy_error = std::max(model_energy_error, 2.0 * mc_se[c] / ref.total_reflectance[c]);
+                    model_error_what = "2 MC standard errors of the total";
+                }
+                std::cout << "Monte Carlo reference: " << ra.samples << " photons/channel, seed " << ra.seed << "; total R = ";
+                for (int c = 0; c < 3; ++c) std::cout << std::setprecision(5) << ref.total_reflectance[c] << " +- " << std::setprecision(2) << mc_se[c] << (c < 2 ? ", " : "\n");
+            }
+
+            std::ostringstream csv;
+            csv << "K,e_r,e_g,e_b,E_r,E_g,E_b,ratio_r,ratio_g,ratio_b,fit_seconds,blur_passes,fetches_per_texel,renderer_ms\n";
+            std::cout << "Fit of the " << source["model"].get<std::string>() << " profile. e_c = sqrt(int r (R-G)^2 dr / int r R^2 dr) (density);\n"
+                      << "E_c = max_r |C_fit(r) - C(r)| / R_total, C = energy within radius r (>= |sum w/R_total - 1|); ratio = sum w / R_total.\n";
+            std::cout << "Renderer cost from its frame plan at " << rep_size << "^2 texels of " << rep_texel_mm
+                      << " mm: 1-D blur passes, bilinear fetches per irradiance texel (taps + stretch lookup), and ms = fetches x "
+                      << (ms_scale > 0 ? std::to_string(ms_scale) + " ms (the floor pass's ms per fetch per texel, lavapipe, docs/bench-render.json)" : std::string("n/a (docs/bench-render.json not found)"))
+                      << "\n";
+            if (model_energy_error >= 0)
+                std::cout << "'*': fit energy error below the model error (" << model_error_what << ", max E = " << std::setprecision(4) << model_energy_error
+                          << "): more Gaussians do not bring the profile closer to transport\n";
+            std::cout << " K  e_r       e_g       e_b       E_r       E_g       E_b       ratio_r ratio_g ratio_b fit_s    passes fetches/texel  ms\n";
+            for (size_t k = 0; k < chain.size(); ++k) {
+                const auto& f = chain[k];
+                const int Kk = int(k + 1);
+                const auto [passes, fetches] = renderer_cost(f);
+                const double ms = ms_scale > 0 ? fetches * ms_scale : -1;
+                const bool below = model_energy_error >= 0 && f.energy_error[0] <= model_energy_error && f.energy_error[1] <= model_energy_error &&
+                                   f.energy_error[2] <= model_energy_error;
+                std::cout << std::setw(2) << Kk << "  " << std::scientific << std::setprecision(2) << f.error[0] << "  " << f.error[1] << "  " << f.error[2] << "  "
+                          << f.energy_error[0] << "  " << f.energy_error[1] << "  " << f.energy_error[2] << "  " << std::fixed << std::setprecision(4)
+                          << f.energy_ratio[0] << "  " << f.energy_ratio[1] << "  " << f.energy_ratio[2] << "  " << f.seconds << "  " << std::setw(4) << passes
+                          << "   " << std::setw(9) << std::setprecision(2) << fetches << "  " << std::setw(7) << std::setprecision(1) << ms << (below ? " *" : "") << "\n";
+                csv << Kk << "," << f.error[0] << "," << f.error[1] << "," << f.error[2] << "," << f.energy_error[0] << "," << f.energy_error[1] << "," << f.energy_error[2]
+                    << "," << f.energy_ratio[0] << "," << f.energy_ratio[1] << "," << f.energy_ratio[2] << "," << f.seconds << "," << passes << "," << fetches << "," << ms << "\n";
+            }
+            if (!model_lines.empty()) {
+                std::cout << "\nModels against Monte Carlo (relRd: total R relative to MC; e: density error; E: energy error)\n"
+                          << " model              Rd_r     Rd_g     Rd_b     relRd_r  relRd_g  relRd_b  e_r      e_g      e_b      E_r      E_g      E_b\n";
+                for (const auto& l : model_lines) std::cout << l << "\n";
             }
             std::cout << "\nCSV\n" << csv.str() << mcsv.str();
             if (!rep_csv.empty()) {
