@@ -5,6 +5,7 @@
 
 #define MAX_LIGHTS 4
 #define MAX_LEVELS 8
+#define EXIT_BINS 16   // kExitBins in src/render/gpu_types.h
 #define PI 3.14159265358979
 
 // Shader features a scene may not need: specialisation constants, so unused code is compiled out.
@@ -49,6 +50,7 @@ layout(set = 0, binding = 1) uniform ObjectBlock {
     vec4 misc;              // x = mm per world unit
     vec4 unblurred_weight;  // rgb: weight of the unblurred irradiance (local diffuse: total reflectance)
     vec4 level_weight[MAX_LEVELS];
+    vec4 exit_factor[EXIT_BINS];  // rgb: L/M (1/sr) at mu_o = (j + 1/2)/EXIT_BINS, from sss::exit_radiance_factor
 } object;
 
 layout(set = 0, binding = 2) uniform sampler2D albedo_tex;
@@ -148,10 +150,16 @@ vec3 transmitted_irradiance(vec3 P, vec3 N, vec3 Ngeom, float s) {
     return sum;
 }
 
-// Radiance of the diffuse exitance M leaving towards V: M (1 - s F(eta, cos_o)) / (pi (1 - s F_dr)),
-// normalised so that its cosine-weighted integral over the hemisphere is exactly M.
+// Radiance of the diffuse exitance M leaving towards V: M times the exit factor L/M (1/sr),
+// a table made on the CPU by sss::exit_radiance_factor (transport-tallied exit directions, or the
+// diffusion formula (1 - F(eta, mu))/(pi (1 - F_dr)) for profiles without a table), read here by
+// the same linear interpolation between bin centres. The specular scale s blends towards the
+// Lambertian 1/pi (no boundary); both integrate to exactly M over the hemisphere.
 vec3 diffuse_radiance(vec3 M, float cos_o, float s) {
-    return M * (1.0 - s * fresnel_dielectric(object.material.z, cos_o)) / (PI * (1.0 - s * object.material.w));
+    float t = clamp(cos_o, 0.0, 1.0) * float(EXIT_BINS) - 0.5;
+    int i = clamp(int(floor(t)), 0, EXIT_BINS - 2);
+    vec3 f = max(mix(object.exit_factor[i].rgb, object.exit_factor[i + 1].rgb, t - float(i)), vec3(0.0));
+    return M * mix(vec3(1.0 / PI), f, s);
 }
 
 // GGX microfacet specular with the height-correlated Smith term and exact dielectric Fresnel.

@@ -7,6 +7,7 @@ namespace render {
 
 constexpr int kMaxLights = 4;   // MAX_LIGHTS
 constexpr int kMaxLevels = 8;   // MAX_LEVELS
+constexpr int kExitBins = 16;   // EXIT_BINS: exit-radiance table entries at mu_o = (j + 1/2)/16
 constexpr int kMaxTaps = 31;    // MAX_TAPS
 
 struct alignas(16) LightData {
@@ -34,6 +35,7 @@ struct alignas(16) ObjectBlock {
     glm::vec4 misc;
     glm::vec4 unblurred_weight;
     glm::vec4 level_weight[kMaxLevels];
+    glm::vec4 exit_factor[kExitBins];  // rgb: sss::exit_radiance_factor at the bin centres, 1/sr
 };
 
 struct TapBlock {

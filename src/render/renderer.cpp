@@ -24,6 +24,8 @@
 #include "shaders/stretch.frag.h"
 #include "shaders/tonemap.frag.h"
 
+static_assert(render::kExitBins == 16, "renderer.h sizes exit_factor_ with 16");
+
 namespace render {
 
 namespace {
@@ -229,6 +231,16 @@ Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
         g->uniforms = gpu::Buffer(ctx, sizeof(ObjectBlock), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
         objects_.push_back(std::move(g));
         diffuse_fresnel_.push_back(float(sss::diffuse_fresnel_reflectance_exact(o.material.eta)));
+        // Exit-radiance table (fixed with the scene): the physics library's one definition,
+        // sampled at the shader's bin centres; a profile without a transport table (or no profile)
+        // gives the diffusion formula at the material's eta.
+        sss::DiffusionProfile exit_source;
+        exit_source.eta = o.material.eta;
+        if (o.material.profile && o.material.profile->has_exit_table()) exit_source = *o.material.profile;
+        std::array<glm::vec4, kExitBins> table{};
+        for (int j = 0; j < kExitBins; ++j)
+            for (int c = 0; c < 3; ++c) table[j][c] = float(sss::exit_radiance_factor(exit_source, c, (j + 0.5) / kExitBins));
+        exit_factor_.push_back(table);
     }
 }
 
@@ -325,6 +337,7 @@ void Renderer::update_uniforms(const FramePlan& plan) {
         ob.misc = glm::vec4(1.0f / obj.world_units_per_mm, 0, 0, 0);
         ob.unblurred_weight = rgb4(op.texture_space ? op.unblurred_weight : op.total_reflectance);
         for (int k = 0; k < int(op.levels.size()); ++k) ob.level_weight[k] = rgb4(op.levels[k].weight);
+        for (int j = 0; j < kExitBins; ++j) ob.exit_factor[j] = exit_factor_[oi][j];
         objects_[oi]->uniforms.write(&ob, sizeof(ob));
     }
 }

@@ -3,6 +3,7 @@
 // barrier derived from the reads and writes the plan declares.
 #pragma once
 
+#include <array>
 #include <map>
 #include <memory>
 #include <string>
@@ -76,6 +77,7 @@ private:
     std::vector<int> stretch_ready_pending_;  // stretch maps recorded this frame
     std::vector<glm::mat4> light_clip_;        // world -> light clip, per light, set by update_uniforms
     std::vector<float> diffuse_fresnel_;       // F_dr(eta) per object: fixed with the scene
+    std::vector<std::array<glm::vec4, 16>> exit_factor_;  // kExitBins (gpu_types.h)  // sss::exit_radiance_factor table per object
     std::vector<std::unique_ptr<GpuObject>> objects_;
     std::map<std::string, gpu::Image> images_;
     std::unique_ptr<Pipelines> pipelines_;

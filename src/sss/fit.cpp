@@ -164,7 +164,7 @@ struct Problem {
             for (size_t i = 0; i < s.size(); ++i) n2 += s.fit_weight[c][i] * s.value[c][i] * s.value[c][i];
             active[c] = n2 > 0;
             sw[c].resize(s.size());
-            for (size_t i = 0; i < s.size(); ++i) sw[c][i] = active[c] ? std::sqrt(s.fit_weight[c][i] / n2) : 0.0;
+            for (size_t i = 0; i < s.size(); ++i) sw[c][i] = active[c] ? std::sqrt(s.density_weight * s.fit_weight[c][i] / n2) : 0.0;
         }
         // Energy rows: (C_fit - C)/R_total, root-mean-square over the rows.
         for (int c = 0; c < 3; ++c)

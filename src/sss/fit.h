@@ -33,6 +33,10 @@ struct RadialSamples {
     std::vector<double> energy_r;                 // mm (the last is kInfinity)
     std::array<std::vector<double>, 3> energy;    // C_c(energy_r[i])
     Rgb energy_standard_error{0, 0, 0};           // Monte Carlo: s.e. of the total (for reports)
+    // Weight of the density residual in the objective relative to the energy residual: 1 for
+    // analytic models; 0.01 for Monte Carlo histograms, whose chi-square density residual is
+    // dominated by the diverging single-scattering near field (docs/physics.md section 4).
+    double density_weight = 1.0;
     std::array<std::vector<double>, 3> exit_table; // Monte Carlo: exit-direction L/M per bin (1/sr)
     double variance_min = 0, variance_max = 0;    // bounds for the fitted variances, mm^2
     size_t size() const { return r.size(); }

@@ -270,6 +270,7 @@ RadialSamples sample_model(const MaterialSpec& m) {
         }
         s.energy_r.push_back(kInfinity);
         for (int c = 0; c < 3; ++c) s.energy[c].push_back(s.total_reflectance[c]);
+        s.density_weight = 0.01;
         s.variance_min = std::pow(0.5 * e[1], 2);
         s.variance_max = std::pow(e.back() / 2.0, 2);
         return s;

@@ -161,8 +161,9 @@ struct MaterialArgs {
             if (!std::isfinite(concentration) || concentration < 0) throw Error("concentration: must be finite and non-negative");
             med = scaled(med, concentration);
             for (int c = 0; c < 3; ++c)
-                if (!std::isfinite(med.sigma_s_prime[c] + med.sigma_a[c]))
-                    throw Error("concentration: " + num_text(concentration) + " makes the coefficients overflow (not finite)");
+                if (!(med.sigma_s_prime[c] + med.sigma_a[c] <= 1e9))  // also inf / NaN
+                    throw Error("concentration: " + num_text(concentration) + " makes sigma_t' = " + num_text(med.sigma_s_prime[c] + med.sigma_a[c]) +
+                                " /mm, beyond 1e9 /mm (a mean free path below 1e-9 mm)");
             if (concentration != 1.0) source["concentration"] = concentration;
             m.sigma_s_prime = med.sigma_s_prime;
             m.sigma_a = med.sigma_a;
