@@ -8,6 +8,8 @@
 
 #include "render_test_util.h"
 #include "sss/fresnel.h"
+#include "sss/montecarlo.h"
+#include "sss/profile.h"
 
 using namespace skin_test;
 
@@ -225,4 +227,63 @@ TEST_F(GpuTest, SphereConservesEnergyThroughTheGaussianChain) {
     // The stretch map measures the sphere's area: sum |dP/du||dP/dv| du dv against 4 pi r^2.
     std::printf("sphere area from the stretch map / (4 pi r^2) = %.5f\n", surface / (4.0 * std::numbers::pi * 50.0 * 50.0));
     EXPECT_NEAR(surface / (4.0 * std::numbers::pi * 50.0 * 50.0), 1.0, 0.02);
+}
+
+// The shipped transport-fitted skin1 profile on a flat slab lit at normal incidence: the rendered
+// radiance at normal view and at 60 degrees must match the project's Monte Carlo radiance in those
+// directions within 3 % (the MC tallies exit directions; the reference run here is independent of
+// the one the profile was made from: another seed). MC radiance for unit irradiance:
+//   L(mu) = (1 - F(eta, 1)) R_mc (L/M)_mc(mu),  (L/M)_mc = bin average over mu in [0.98, 1] and [0.48, 0.52].
+TEST_F(GpuTest, TransportSkin1SlabRadianceMatchesMonteCarloAtNormalAnd60DegreeView) {
+    const auto profile = sss::load_profile(std::string(SKIN_SOURCE_DIR) + "/assets/profiles/skin1.json");
+    ASSERT_TRUE(profile.has_exit_table());
+    ASSERT_TRUE(profile.source.contains("sigma_s_prime"));
+    // Reference: the project's MC, 50 exit-direction bins of width 0.02 in mu_o.
+    std::array<double, 3> mc_normal{}, mc_60{}, mc_se_normal{}, R_mc{};
+    for (int c = 0; c < 3; ++c) {
+        sss::McOptions o = sss::half_space(profile.source["sigma_s_prime"][c].get<double>(), profile.source["sigma_a"][c].get<double>(), 0.0, profile.eta);
+        o.samples = 1000000;
+        o.seed = 424242 + c;
+        o.angle_bins = 50;
+        const sss::McResult r = sss::run_monte_carlo(o);
+        R_mc[c] = r.total_reflectance;
+        mc_normal[c] = r.exit_radiance[49];
+        mc_se_normal[c] = r.exit_radiance_error[49];
+        // [0.48, 0.50) and [0.50, 0.52): projected-solid-angle weighted average
+        const double w24 = 0.50 * 0.50 - 0.48 * 0.48, w25 = 0.52 * 0.52 - 0.50 * 0.50;
+        mc_60[c] = (r.exit_radiance[24] * w24 + r.exit_radiance[25] * w25) / (w24 + w25);
+    }
+    const double Tin = 1.0 - sss::fresnel_dielectric(profile.eta, 1.0);
+    double legacy_worst_normal = 0;  // the test must see the difference the table makes
+    for (double view_deg : {0.0, 60.0}) {
+        auto scene = slab_scene(profile, {1, 1}, 100.0f);
+        const double th = view_deg * std::numbers::pi / 180.0;
+        scene.camera.position = {0.0f, float(-100.0 * std::sin(th)), float(100.0 * std::cos(th))};
+        scene.camera.up = {0, 1, 0};
+        render::Renderer r(context(), scene);
+        render::RenderOptions o;
+        o.width = o.height = 128;
+        o.irradiance_size = 512;
+        o.specular = false;
+        r.render(r.plan(o));
+        const auto hdr = r.read_hdr();
+        ASSERT_TRUE(all_finite(hdr));
+        for (int c = 0; c < 3; ++c) {
+            double sum = 0;
+            for (int y = 62; y < 66; ++y)
+                for (int x = 62; x < 66; ++x) sum += pixel(hdr, x, y)[c];
+            const double measured = sum / 16;
+            const double mc = Tin * R_mc[c] * (view_deg == 0.0 ? mc_normal[c] : mc_60[c]);
+            // The diffusion exit assumption for comparison (what the renderer did before).
+            sss::DiffusionProfile legacy;
+            legacy.eta = profile.eta;
+            const double old = Tin * R_mc[c] * sss::exit_radiance_factor(legacy, c, std::cos(th));
+            std::printf("[transport] skin1 view %2.0f deg channel %d: render %.6f, MC %.6f (L/M s.e. %.2f %%), ratio %.4f; "
+                        "diffusion exit formula / MC %.4f\n", view_deg, c, measured, mc, 100 * mc_se_normal[c] / mc_normal[c],
+                        measured / mc, old / mc);
+            EXPECT_NEAR(measured / mc, 1.0, 0.03) << "view " << view_deg << " channel " << c;
+            if (view_deg == 0.0) legacy_worst_normal = std::max(legacy_worst_normal, old / mc - 1.0);
+        }
+    }
+    EXPECT_GT(legacy_worst_normal, 0.03);  // the diffusion exit formula alone would fail this test
 }

@@ -39,7 +39,7 @@ TEST(SceneLoader, DefaultSceneIsEmbedded) {
     const Object& bust = s.objects[0];
     EXPECT_EQ(bust.world_units_per_mm, 1.0f);
     ASSERT_TRUE(bust.material.profile.has_value());
-    EXPECT_EQ(bust.material.profile_origin, "embedded:profiles/skin-gpugems3.json");
+    EXPECT_EQ(bust.material.profile_origin, "embedded:profiles/skin1.json");
     EXPECT_EQ(bust.material.profile->gaussians.size(), 6u);
     EXPECT_FLOAT_EQ(bust.material.eta, 1.4f);  // from the profile
     ASSERT_EQ(s.lights.size(), 2u);
