@@ -41,7 +41,7 @@ TEST(SceneLoader, DefaultSceneIsEmbedded) {
     ASSERT_TRUE(bust.material.profile.has_value());
     EXPECT_EQ(bust.material.profile_origin, "embedded:profiles/skin1.json");
     EXPECT_EQ(bust.material.profile->gaussians.size(), 6u);
-    EXPECT_FLOAT_EQ(bust.material.eta, 1.4f);  // from the profile
+    EXPECT_FLOAT_EQ(bust.material.eta, 1.3f);  // from the profile (Jensen skin1, eta 1.3)
     ASSERT_EQ(s.lights.size(), 2u);
     EXPECT_TRUE(s.lights[0].cast_shadows);
     EXPECT_FALSE(s.lights[1].cast_shadows);
