@@ -4,6 +4,7 @@
 
 #include "scene/scene_loader.h"
 #include "render_test_util.h"
+#include "sss/profile.h"
 
 using namespace skin_test;
 
@@ -116,7 +117,9 @@ TEST_F(GpuTest, StaticStretchMapIsMadeOnceAndMethodOffSkipsTheChain) {
 TEST_F(GpuTest, AllSubTexelProfileRunsNoIrradiancePass) {
     // At a tiny footprint every Gaussian of the skin profile is narrower than a texel: the whole
     // diffuse term is evaluated at the pixel, and no texture-space pass but the stretch map runs.
-    const auto scene = scene::default_scene();
+    // The narrow, white GPU Gems 3 profile (sum of weights 1), not the default scene's skin1.
+    auto scene = scene::default_scene();
+    scene.objects[0].material.profile = sss::load_profile(std::string(SKIN_SOURCE_DIR) + "/assets/profiles/skin-gpugems3.json");
     render::Renderer r(context(), scene);
     auto o = small();
     o.width = 64;
