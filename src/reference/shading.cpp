@@ -41,8 +41,10 @@ float fresnel(float eta, float cos_i) { return float(sss::fresnel_dielectric(eta
 }  // namespace
 
 Shading::Shading(const SceneGeometry& geometry) : geometry_(geometry) {
-    for (const auto& o : geometry.scene().objects)
+    for (const auto& o : geometry.scene().objects) {
         diffuse_fresnel_.push_back(float(sss::diffuse_fresnel_reflectance_exact(o.material.eta)));
+        exit_source_.push_back(sss::exit_source(o.material.profile, o.material.eta));
+    }
 }
 
 SurfaceMaterial Shading::material_at(const SurfaceHit& hit) const {
@@ -123,10 +125,12 @@ glm::vec3 Shading::entering_irradiance(const SurfaceHit& hit) const {
 }
 
 glm::vec3 Shading::diffuse_radiance(glm::vec3 M, const SurfaceHit& hit, const SurfaceMaterial& m, glm::vec3 V) const {
-    const float eta = geometry_.scene().objects[hit.object].material.eta;
-    const float s = m.specular_scale;
     const float cos_o = glm::dot(m.shading_normal, V);
-    return m.post_albedo * M * (1.0f - s * fresnel(eta, cos_o)) / (kPi * (1.0f - s * diffuse_fresnel_[hit.object]));
+    const float s = m.specular_scale;
+    glm::vec3 f;
+    for (int c = 0; c < 3; ++c)
+        f[c] = std::max(float(sss::exit_radiance_factor(exit_source_[hit.object], c, std::clamp(cos_o, 0.0f, 1.0f))), 0.0f);
+    return m.post_albedo * M * ((1.0f - s) / kPi + s * f);
 }
 
 glm::vec3 Shading::specular_radiance(const SurfaceHit& hit, const SurfaceMaterial& m, glm::vec3 V) const {

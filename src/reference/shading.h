@@ -7,6 +7,7 @@
 
 #include "reference/geometry.h"
 #include "scene/scene.h"
+#include "sss/profile.h"
 
 namespace reference {
 
@@ -31,7 +32,9 @@ public:
     // What the irradiance pass stores: transmitted irradiance x pre-scatter albedo (per unit area).
     glm::vec3 entering_irradiance(const SurfaceHit& hit) const;
 
-    // common.glsl diffuse_radiance x post-scatter albedo: M (1 - s F(eta, cos_o)) / (pi (1 - s F_dr)).
+    // common.glsl diffuse_radiance x post-scatter albedo: M mix(1/π, f_c(cos_o), s), f_c the
+    // material's exit distribution (sss::exit_radiance_factor of sss::exit_source), evaluated
+    // exactly (the GPU samples it at 16 bin centres).
     glm::vec3 diffuse_radiance(glm::vec3 exitance, const SurfaceHit& hit, const SurfaceMaterial& m,
                                glm::vec3 to_eye) const;
     // common.glsl specular_radiance (GGX, height-correlated Smith, exact Fresnel), exact visibility.
@@ -48,6 +51,7 @@ public:
 private:
     const SceneGeometry& geometry_;
     std::vector<float> diffuse_fresnel_;  // F_dr(eta) per object (sss::diffuse_fresnel_reflectance)
+    std::vector<sss::DiffusionProfile> exit_source_;  // per object (sss::exit_source)
 };
 
 // Pixel rays of the scene's camera through the same matrix the GPU draws with (pixel centres).

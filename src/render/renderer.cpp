@@ -219,9 +219,7 @@ Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
         // Exit-radiance table (fixed with the scene): the physics library's one definition,
         // sampled at the shader's bin centres; a profile without a transport table (or no profile)
         // gives the diffusion formula at the material's eta.
-        sss::DiffusionProfile exit_source;
-        exit_source.eta = o.material.eta;
-        if (o.material.profile && o.material.profile->has_exit_table()) exit_source = *o.material.profile;
+        const sss::DiffusionProfile exit_source = sss::exit_source(o.material.profile, o.material.eta);
         std::array<glm::vec4, kExitBins> table{};
         for (int j = 0; j < kExitBins; ++j)
             for (int c = 0; c < 3; ++c) table[j][c] = float(sss::exit_radiance_factor(exit_source, c, (j + 0.5) / kExitBins));

@@ -52,6 +52,13 @@ Rgb DiffusionProfile::evaluate(double r_mm) const {
     return s;
 }
 
+DiffusionProfile exit_source(const std::optional<DiffusionProfile>& profile, double material_eta) {
+    if (profile && profile->has_exit_table()) return *profile;
+    DiffusionProfile p;
+    p.eta = material_eta;
+    return p;
+}
+
 double exit_radiance_factor(const DiffusionProfile& p, int c, double mu) {
     if (!(mu >= 0.0)) mu = 0.0;  // also NaN
     mu = std::min(mu, 1.0);

@@ -55,6 +55,9 @@ struct DiffusionProfile {
 // assumption (1 - F(eta, mu_o)) / (pi (1 - F_dr(eta))), F_dr = 2 int F mu dmu (exact), whose
 // cosine-weighted hemispherical integral is 1. cos_theta_o is clamped to [0, 1].
 double exit_radiance_factor(const DiffusionProfile& profile, int channel, double cos_theta_o);
+// The profile whose exit distribution a material uses: its own when it carries a transport table,
+// else the diffusion assumption at the material's index (no profile, or an older file).
+DiffusionProfile exit_source(const std::optional<DiffusionProfile>& profile, double material_eta);
 
 // G(v, r) = exp(-r^2/(2v)) / (2 pi v), v in mm^2, r in mm.
 double gaussian_2d(double variance_mm2, double r_mm);
