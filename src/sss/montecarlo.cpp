@@ -9,6 +9,7 @@
 #include <tbb/parallel_for.h>
 
 #include "sss/fresnel.h"
+#include "sss/mc_sampling.h"
 
 namespace sss {
 
@@ -16,61 +17,6 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr uint64_t kChunk = 1024;
-
-uint64_t splitmix64(uint64_t& x) {
-    uint64_t z = (x += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-}
-
-struct Xoshiro256 {  // xoshiro256** (Blackman & Vigna 2018)
-    uint64_t s[4];
-    Xoshiro256(uint64_t seed, uint64_t stream) {
-        uint64_t x = seed ^ (stream * 0xD1B54A32D192ED03ull);
-        for (auto& v : s) v = splitmix64(x);
-    }
-    static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-    uint64_t next() {
-        const uint64_t result = rotl(s[1] * 5, 7) * 9, t = s[1] << 17;
-        s[2] ^= s[0];
-        s[3] ^= s[1];
-        s[1] ^= s[2];
-        s[0] ^= s[3];
-        s[2] ^= t;
-        s[3] = rotl(s[3], 45);
-        return result;
-    }
-    double uniform() { return double(next() >> 11) * 0x1.0p-53; }  // [0, 1)
-};
-
-// Henyey-Greenstein cosine sampling (inverse CDF).
-double sample_hg(double g, double u) {
-    if (std::abs(g) < 1e-4) return 2.0 * u - 1.0;
-    const double t = (1.0 - g * g) / (1.0 - g + 2.0 * g * u);
-    return std::clamp((1.0 + g * g - t * t) / (2.0 * g), -1.0, 1.0);
-}
-
-void scatter(double& dx, double& dy, double& dz, double cos_t, double u) {
-    const double sin_t = std::sqrt(std::max(0.0, 1.0 - cos_t * cos_t));
-    const double phi = 2.0 * kPi * u;
-    const double cp = std::cos(phi), sp = std::sin(phi);
-    if (std::abs(dz) > 0.99999) {
-        const double s = dz > 0 ? 1.0 : -1.0;
-        dx = sin_t * cp;
-        dy = sin_t * sp;
-        dz = s * cos_t;
-        return;
-    }
-    const double q = std::sqrt(1.0 - dz * dz);
-    const double nx = sin_t * (dx * dz * cp - dy * sp) / q + dx * cos_t;
-    const double ny = sin_t * (dy * dz * cp + dx * sp) / q + dy * cos_t;
-    const double nz = -sin_t * cp * q + dz * cos_t;
-    const double n = 1.0 / std::sqrt(nx * nx + ny * ny + nz * nz);
-    dx = nx * n;
-    dy = ny * n;
-    dz = nz * n;
-}
 
 struct Tally {
     double R = 0, R2 = 0, T = 0, T2 = 0, events = 0;
@@ -160,13 +106,13 @@ McResult run_monte_carlo(const McOptions& opt) {
         Tally& t = tallies[ch];
         t.h.assign(opt.bins, 0.0);
         t.h2.assign(opt.bins, 0.0);
-        Xoshiro256 rng(opt.seed, ch);
+        mc::Xoshiro256 rng(opt.seed, ch);
         const uint64_t n0 = ch * kChunk, n1 = std::min(opt.samples, n0 + kChunk);
         for (uint64_t n = n0; n < n1; ++n) {
             double x = 0, y = 0, z = 0, dx = sin_t, dy = 0, dz = cos_t0, w = 1.0;
             size_t layer = 0;
             uint64_t events = 0;
-            double tau = -std::log(1.0 - rng.uniform());  // optical depth to the next collision
+            double tau = rng.optical_depth();  // optical depth to the next collision
             while (true) {
                 const McLayer& L = opt.layers[layer];
                 const double st = L.sigma_s + L.sigma_a;
@@ -179,17 +125,13 @@ McResult run_monte_carlo(const McOptions& opt) {
                     x += dx * tc;
                     y += dy * tc;
                     z += dz * tc;
-                    w *= L.sigma_s / st;  // implicit capture
                     if (++events > opt.max_events) {
                         ++t.truncated;
                         break;
                     }
-                    if (w < 0.01) {  // Russian roulette
-                        if (rng.uniform() < 0.1) w *= 10.0;
-                        else break;
-                    }
-                    scatter(dx, dy, dz, sample_hg(L.g, rng.uniform()), rng.uniform());
-                    tau = -std::log(1.0 - rng.uniform());
+                    if (!mc::capture_and_roulette(w, L.sigma_s / st, rng)) break;
+                    mc::scatter(dx, dy, dz, mc::sample_hg(L.g, rng.uniform()), rng.uniform());
+                    tau = rng.optical_depth();
                     continue;
                 }
                 // Reach the boundary.

@@ -2,6 +2,7 @@
 file(GLOB SSS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(sss_tests ${SSS_TEST_SOURCES})
 target_link_libraries(sss_tests PRIVATE sss GTest::gtest_main)
+target_include_directories(sss_tests PRIVATE ${CMAKE_SOURCE_DIR})  # tests/sss/h_function.h
 target_compile_definitions(sss_tests PRIVATE
   SSS_FIT_EXE="$<TARGET_FILE:sss-fit>"
   SSS_ASSETS_DIR="${SKIN_SOURCE_ASSETS}")

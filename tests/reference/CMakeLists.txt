@@ -1,0 +1,7 @@
+# CPU reference renderer tests (src/reference/: Embree + TBB, no Vulkan). Every test_*.cpp of this
+# folder belongs to one binary.
+file(GLOB REFERENCE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/test_*.cpp)
+add_executable(reference_tests ${REFERENCE_TEST_SOURCES})
+target_link_libraries(reference_tests PRIVATE reference GTest::gtest_main)
+target_include_directories(reference_tests PRIVATE ${CMAKE_SOURCE_DIR})  # tests/sss/h_function.h
+gtest_discover_tests(reference_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -1,0 +1,265 @@
+// Photon tracing (src/reference/photon.cpp) against exact transport: a thick slab lit at normal
+// incidence is a half-space in its centre, so M / E there is the total diffuse reflectance, known
+// exactly for an index-matched isotropic medium (Chandrasekhar's H-function) and, with a Fresnel
+// boundary, from the physics library's own 1-D Monte Carlo. Plus determinism and bad input.
+#include <gtest/gtest.h>
+
+#include <tbb/global_control.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "reference/photon.h"
+#include "scene/procedural_meshes.h"
+#include "sss/fresnel.h"
+#include "sss/montecarlo.h"
+#include "tests/sss/h_function.h"
+
+namespace {
+
+using reference::PhotonOptions;
+using reference::SceneGeometry;
+using reference::Shading;
+
+// A profile whose `source` names a homogeneous medium (1/mm); one Gaussian so it is a valid profile.
+sss::DiffusionProfile medium_profile(sss::Rgb sigma_s_prime, sss::Rgb sigma_a, double eta) {
+    sss::DiffusionProfile p;
+    p.eta = eta;
+    p.gaussians = {{1.0, {0.5, 0.5, 0.5}}};
+    p.source = {{"sigma_s_prime", sigma_s_prime}, {"sigma_a", sigma_a}, {"eta", eta}};
+    return p;
+}
+
+// One object (world units = mm), white, lit straight down by a directional light of irradiance 1.
+scene::Scene one_object_scene(scene::Mesh mesh, sss::DiffusionProfile profile, float specular_intensity) {
+    scene::Scene sc;
+    sc.origin = "test";
+    scene::Object obj;
+    obj.name = "probe";
+    obj.mesh = std::move(mesh);
+    obj.material.albedo = glm::vec3(1.0f);
+    obj.material.specular_intensity = specular_intensity;
+    obj.material.eta = float(profile.eta);
+    obj.material.profile = std::move(profile);
+    obj.material.profile_origin = "test-profile";
+    sc.objects.push_back(std::move(obj));
+    scene::Light light;
+    light.type = scene::LightType::Directional;
+    light.direction = {0.0f, 0.0f, -1.0f};
+    light.intensity = 1.0f;
+    sc.lights.push_back(light);
+    sc.camera.position = {0.0f, 0.0f, 200.0f};
+    return sc;
+}
+
+// The thick slab: 80 x 80 mm top face at z = 0, 20 mm deep (a closed box). Its centre is a
+// half-space for these media: the sides are >= 15 mm (>= 8 diffusion lengths 1/sigma_tr at
+// albedo 0.9, sigma_t 1/mm) beyond the gather ball, the bottom 20 mm (transmission ~ exp(-11)).
+scene::Mesh thick_slab() { return scene::make_slab(80.0f, 80.0f, 20.0f, {1.0f, 1.0f}, 2); }
+
+// The surface point straight below (x, y) on the top face.
+reference::SurfaceHit top_point(const SceneGeometry& g, float x, float y) {
+    const auto h = g.intersect({x, y, 50.0f}, {0.0f, 0.0f, -1.0f});
+    EXPECT_TRUE(h.has_value());
+    return *h;
+}
+
+std::string error_of(const Shading& shading, const PhotonOptions& o) {
+    try {
+        reference::make_photon_estimator(shading, o);
+    } catch (const sss::Error& e) {
+        return e.what();
+    }
+    return "";
+}
+
+void expect_one_line_naming(const std::string& message, std::initializer_list<std::string> parts) {
+    EXPECT_FALSE(message.empty()) << "expected an sss::Error";
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+    for (const auto& p : parts) EXPECT_NE(message.find(p), std::string::npos) << "expected \"" << p << "\" in: " << message;
+}
+
+// Gather radius of the slab tests: the central disc of radius 25 mm, where M is flat.
+constexpr double kCentralRadiusMm = 25.0;
+
+}  // namespace
+
+TEST(Photon, IndexMatchedThickSlabMatchesChandrasekhar) {
+    // Channels: albedo 0.5 (sigma_t 1/mm), 0.9 (sigma_t 1/mm) and 0.9 again at sigma_t 2/mm (the
+    // reflectance of a half-space depends on the albedo only: a check of the mm bookkeeping).
+    // specular_intensity 0: no Fresnel at entry or exit, the boundary is index matched (eta = 1).
+    const sss::Rgb ss{0.5, 0.9, 1.8}, sa{0.5, 0.1, 0.2};
+    const scene::Scene sc = one_object_scene(thick_slab(), medium_profile(ss, sa, 1.0), 0.0f);
+    const SceneGeometry geometry(sc);
+    const Shading shading(geometry);
+    PhotonOptions o;
+    o.photons_per_light = 300'000;
+    o.gather_radius_mm = kCentralRadiusMm;
+    o.seed = 20260101;
+    const auto est = reference::make_photon_estimator(shading, o);
+    glm::vec3 se;
+    const glm::vec3 M = est->exitance(top_point(geometry, 0, 0), se);
+    const double E = 1.0;  // irradiance x (1 - 0 F) x albedo^mix = 1 at normal incidence
+    const nlohmann::json st = est->stats();
+    for (int c = 0; c < 3; ++c) {
+        const double albedo = ss[c] / (ss[c] + sa[c]);
+        const double exact = sss_test::half_space_reflectance(albedo, 1.0);
+        const double z = (M[c] / E - exact) / (se[c] / E);
+        std::printf("[photon] eta 1, albedo %.2f, sigma_t %.1f/mm: M/E %.5f +- %.5f, H-function %.5f, z = %+.2f\n",
+                    albedo, ss[c] + sa[c], M[c] / E, se[c] / E, exact, z);
+        EXPECT_LT(std::abs(z), 3.0) << "channel " << c;
+        EXPECT_GT(se[c], 0.0f);
+        EXPECT_LT(se[c] / M[c], 0.01) << "the test must be able to see a 3 % error";
+    }
+    std::printf("[photon] %s photons in %.2f s: %.3g photons/s, %.3g walks/s\n",
+                st["photons"].dump().c_str(), st["trace_seconds"].get<double>(),
+                st["photons_per_second"].get<double>(), st["walks_per_second"].get<double>());
+    EXPECT_EQ(st["counters"]["leaked"].get<uint64_t>(), 0u);
+    EXPECT_EQ(st["counters"]["truncated"].get<uint64_t>(), 0u);
+    // Every photon that hits the top face enters: none is blocked (one object, convex).
+    EXPECT_EQ(st["counters"]["blocked"].get<uint64_t>(), 0u);
+}
+
+TEST(Photon, FresnelThickSlabMatchesOneDimensionalMonteCarlo) {
+    // eta = 1.3, specular_intensity 1: Fresnel transmission at entry (the GPU's E holds 1 - F), internal
+    // reflection at exit. The 1-D Monte Carlo's total_reflectance is per unit power entering, the
+    // same normalisation as M / E.
+    const double eta = 1.3;
+    const sss::Rgb ss{0.5, 0.9, 0.9}, sa{0.5, 0.1, 0.1};
+    const scene::Scene sc = one_object_scene(thick_slab(), medium_profile(ss, sa, eta), 1.0f);
+    const SceneGeometry geometry(sc);
+    const Shading shading(geometry);
+    PhotonOptions o;
+    o.photons_per_light = 400'000;
+    o.gather_radius_mm = kCentralRadiusMm;
+    o.seed = 777;
+    const auto est = reference::make_photon_estimator(shading, o);
+    glm::vec3 se;
+    const reference::SurfaceHit centre = top_point(geometry, 0, 0);
+    const glm::vec3 M = est->exitance(centre, se);
+    // The GPU's irradiance at normal incidence, from the shading code itself: 1 x (1 - F(1.3, 1)).
+    const glm::vec3 E = shading.entering_irradiance(centre);
+    EXPECT_NEAR(E.x, 1.0 - sss::fresnel_dielectric(eta, 1.0), 1e-6);
+    for (int c = 0; c < 2; ++c) {
+        sss::McOptions mo = sss::half_space(ss[c], sa[c], 0.0, eta);
+        mo.samples = 400'000;
+        mo.seed = 99 + c;
+        const sss::McResult mc = sss::run_monte_carlo(mo);
+        const double R = M[c] / E[c], se_R = se[c] / E[c];
+        const double z = (R - mc.total_reflectance) / std::hypot(se_R, mc.standard_error);
+        std::printf("[photon] eta 1.3, albedo %.2f: M/E %.5f +- %.5f, 1-D MC %.5f +- %.5f, z = %+.2f\n",
+                    ss[c] / (ss[c] + sa[c]), R, se_R, mc.total_reflectance, mc.standard_error, z);
+        EXPECT_LT(std::abs(z), 3.0) << "channel " << c;
+        EXPECT_LT(se_R / R, 0.01);
+    }
+    // Channels 1 and 2 trace the same medium with independent walks: they agree within their errors.
+    EXPECT_LT(std::abs(M[1] - M[2]) / std::hypot(se[1], se[2]), 3.0);
+    EXPECT_GT(est->stats()["counters"]["boundary_reflections"].get<uint64_t>(), 0u);
+}
+
+TEST(Photon, DeterministicForSeedAndIndependentOfThreadCount) {
+    const scene::Scene sc = one_object_scene(scene::make_sphere(30.0f, 48), medium_profile({1.0, 1.2, 1.5}, {0.1, 0.2, 0.3}, 1.4), 1.0f);
+    const SceneGeometry geometry(sc);
+    const Shading shading(geometry);
+    PhotonOptions o;
+    o.photons_per_light = 6'000;
+    o.seed = 5;
+    auto sample = [&](const reference::ExitanceEstimator& est) {
+        std::vector<float> v;
+        for (float x : {-20.0f, 0.0f, 7.0f})
+            for (float y : {-10.0f, 0.0f, 15.0f}) {
+                glm::vec3 se;
+                const glm::vec3 M = est.exitance(top_point(geometry, x, y), se);
+                v.insert(v.end(), {M.x, M.y, M.z, se.x, se.y, se.z});
+            }
+        return v;
+    };
+    const auto a = sample(*reference::make_photon_estimator(shading, o));
+    const auto b = sample(*reference::make_photon_estimator(shading, o));
+    std::vector<float> one;
+    {
+        tbb::global_control single(tbb::global_control::max_allowed_parallelism, 1);
+        one = sample(*reference::make_photon_estimator(shading, o));
+    }
+    EXPECT_EQ(a, b);
+    EXPECT_EQ(a, one);
+    EXPECT_GT(a[0], 0.0f);
+    o.seed = 6;
+    EXPECT_NE(sample(*reference::make_photon_estimator(shading, o)), a);
+}
+
+TEST(Photon, ErrorsAreOneLineNamingTheProblem) {
+    // A profile whose source names no medium (published Gaussians).
+    {
+        sss::DiffusionProfile p = medium_profile({1, 1, 1}, {0.1, 0.1, 0.1}, 1.3);
+        p.source = nlohmann::json::object();
+        const scene::Scene sc = one_object_scene(thick_slab(), p, 1.0f);
+        const SceneGeometry g(sc);
+        const Shading sh(g);
+        expect_one_line_naming(error_of(sh, {}), {"probe", "source", "medium"});
+    }
+    // An open mesh: a single quad grid (no box below); the message gives edges with coordinates.
+    {
+        const scene::Scene sc = one_object_scene(scene::make_slab(10.0f, 10.0f, 0.0f, {1, 1}, 1),
+                                                 medium_profile({1, 1, 1}, {0.1, 0.1, 0.1}, 1.3), 1.0f);
+        const SceneGeometry g(sc);
+        const Shading sh(g);
+        expect_one_line_naming(error_of(sh, {}), {"probe", "closed", "open edges", "(-5, -5, 0)"});
+    }
+    // A layered source.
+    {
+        sss::DiffusionProfile p = medium_profile({1, 1, 1}, {0.1, 0.1, 0.1}, 1.3);
+        p.source = {{"layers",
+                     {{{"sigma_a", {0.1, 0.1, 0.1}}, {"sigma_s_prime", {1, 1, 1}}, {"thickness_mm", 0.5}},
+                      {{"sigma_a", {0.1, 0.1, 0.1}}, {"sigma_s_prime", {2, 2, 2}}, {"semi_infinite", true}}}}};
+        const scene::Scene sc = one_object_scene(thick_slab(), p, 1.0f);
+        const SceneGeometry g(sc);
+        const Shading sh(g);
+        expect_one_line_naming(error_of(sh, {}), {"probe", "layered"});
+    }
+    // A time limit too short to trace any photon, no photons, a negative radius.
+    {
+        const scene::Scene sc = one_object_scene(thick_slab(), medium_profile({1, 1, 1}, {0.1, 0.1, 0.1}, 1.3), 1.0f);
+        const SceneGeometry g(sc);
+        const Shading sh(g);
+        PhotonOptions o;
+        o.time_limit_s = 1e-9;
+        expect_one_line_naming(error_of(sh, o), {"time limit", "too short"});
+        o = {};
+        o.photons_per_light = 0;
+        expect_one_line_naming(error_of(sh, o), {"photons"});
+        o = {};
+        o.gather_radius_mm = -1;
+        expect_one_line_naming(error_of(sh, o), {"gather radius"});
+    }
+}
+
+TEST(Photon, TimeLimitStopsTracingWithAnEstimate) {
+    const scene::Scene sc = one_object_scene(thick_slab(), medium_profile({1, 1, 1}, {0.01, 0.01, 0.01}, 1.3), 1.0f);
+    const SceneGeometry g(sc);
+    const Shading sh(g);
+    PhotonOptions o;
+    o.photons_per_light = 1'000'000'000;
+    o.time_limit_s = 0.3;
+    int calls = 0;
+    double last = 0;
+    o.progress = [&](double done, const std::string& what) {
+        ++calls;
+        EXPECT_GE(done, last);
+        EXPECT_EQ(what, "photons");
+        last = done;
+    };
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto est = reference::make_photon_estimator(sh, o);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const nlohmann::json st = est->stats();
+    EXPECT_TRUE(st["stopped_by_time_limit"].get<bool>());
+    EXPECT_GT(st["photons"].get<uint64_t>(), 0u);
+    EXPECT_LT(st["photons"].get<uint64_t>(), o.photons_per_light);
+    EXPECT_GT(calls, 0);
+    EXPECT_LT(s, 5.0) << "stops within a batch of the limit";
+    glm::vec3 se;
+    EXPECT_GT(est->exitance(top_point(g, 0, 0), se).x, 0.0f);
+}
