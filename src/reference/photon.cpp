@@ -447,7 +447,6 @@ bool PhotonEstimator::start_photon(const Emitter& e, sss::mc::Xoshiro256& rng, S
         cos_geometric = -1;  // no projected-density correction: ambient is per unit area already
     } else {
         glm::dvec3 origin, d;
-        double t_max = 1e30;
         if (e.kind == EmitterKind::Directional) {
             const double r = e.radius * std::sqrt(rng.uniform()), phi = 2.0 * kPi * rng.uniform();
             d = e.axis;
@@ -457,24 +456,11 @@ bool PhotonEstimator::start_photon(const Emitter& e, sss::mc::Xoshiro256& rng, S
             const double sin_t = std::sqrt(std::max(0.0, 1.0 - cos_t * cos_t));
             d = cos_t * e.axis + sin_t * (std::cos(phi) * e.e1 + std::sin(phi) * e.e2);
             origin = e.origin;
-            const scene::Light& light = sc.lights[e.light];
-            if (light.type == scene::LightType::Spot) {  // common.glsl light_irradiance falloff
-                const double cs = glm::dot(d, glm::normalize(glm::dvec3(light.direction)));
-                const double c_outer = std::cos(glm::radians(double(light.outer_cone_deg)));
-                const double c_inner = std::cos(glm::radians(double(light.inner_cone_deg)));
-                double f;
-                if (c_inner > c_outer) {
-                    const double t = std::clamp((cs - c_outer) / (c_inner - c_outer), 0.0, 1.0);
-                    f = t * t * (3.0 - 2.0 * t);
-                } else {
-                    f = cs >= c_outer ? 1.0 : 0.0;
-                }
-                weight *= f;
-            }
+            weight *= double(spot_falloff(sc.lights[e.light], glm::vec3(d)));
         }
         ++c.emitted;
         if (weight == glm::dvec3(0.0)) return false;
-        const auto h = geometry_.intersect(glm::vec3(origin), glm::vec3(d), 0.0f, float(t_max));
+        const auto h = geometry_.intersect(glm::vec3(origin), glm::vec3(d));
         if (!h) {
             ++c.missed;
             return false;

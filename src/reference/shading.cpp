@@ -67,6 +67,18 @@ SurfaceMaterial Shading::material_at(const SurfaceHit& hit) const {
     return m;
 }
 
+float spot_falloff(const scene::Light& light, glm::vec3 from_light) {
+    if (light.type != scene::LightType::Spot) return 1.0f;
+    const float c = glm::dot(from_light, glm::normalize(light.direction));
+    const float c_outer = std::cos(glm::radians(light.outer_cone_deg));
+    const float c_inner = std::cos(glm::radians(light.inner_cone_deg));
+    if (c_inner > c_outer) {
+        const float t = std::clamp((c - c_outer) / (c_inner - c_outer), 0.0f, 1.0f);
+        return t * t * (3.0f - 2.0f * t);  // GLSL smoothstep
+    }
+    return c >= c_outer ? 1.0f : 0.0f;
+}
+
 glm::vec3 Shading::light_irradiance(int li, const SurfaceHit& hit, glm::vec3& L) const {
     const scene::Light& light = geometry_.scene().lights[li];
     glm::vec3 E = light.color * light.intensity;
@@ -80,17 +92,7 @@ glm::vec3 Shading::light_irradiance(int li, const SurfaceHit& hit, glm::vec3& L)
         L = d / dist;
         E /= dist2;
         t_max = dist;
-        if (light.type == scene::LightType::Spot) {
-            const float c = glm::dot(-L, glm::normalize(light.direction));
-            const float c_outer = std::cos(glm::radians(light.outer_cone_deg));
-            const float c_inner = std::cos(glm::radians(light.inner_cone_deg));
-            if (c_inner > c_outer) {
-                const float t = std::clamp((c - c_outer) / (c_inner - c_outer), 0.0f, 1.0f);
-                E *= t * t * (3.0f - 2.0f * t);  // GLSL smoothstep
-            } else {
-                E *= c >= c_outer ? 1.0f : 0.0f;
-            }
-        }
+        E *= spot_falloff(light, -L);
     }
     if (E == glm::vec3(0.0f)) return E;
     // Exact visibility: a shadow ray from just above the surface (geometric normal side facing L).

@@ -49,6 +49,10 @@ private:
     std::vector<float> diffuse_fresnel_;  // F_dr(eta) per object (sss::diffuse_fresnel_reflectance)
 };
 
+// A spot light's cone falloff (common.glsl light_irradiance: smoothstep from the outer to the inner
+// cone) along the unit direction from the light; 1 for other lights.
+float spot_falloff(const scene::Light& light, glm::vec3 from_light);
+
 // Pixel rays of the scene's camera through the same matrix the GPU draws with (pixel centres).
 class CameraRays {
 public:

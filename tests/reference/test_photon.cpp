@@ -14,6 +14,7 @@
 #include "reference/photon.h"
 #include "scene/procedural_meshes.h"
 #include "sss/fresnel.h"
+#include "sss/media.h"
 #include "sss/montecarlo.h"
 #include "tests/sss/h_function.h"
 
@@ -61,7 +62,7 @@ scene::Mesh thick_slab() { return scene::make_slab(80.0f, 80.0f, 20.0f, {1.0f, 1
 
 // The surface point straight below (x, y) on the top face.
 reference::SurfaceHit top_point(const SceneGeometry& g, float x, float y) {
-    const auto h = g.intersect({x, y, 50.0f}, {0.0f, 0.0f, -1.0f});
+    const auto h = g.intersect({x, y, 1000.0f}, {0.0f, 0.0f, -1.0f});
     EXPECT_TRUE(h.has_value());
     return *h;
 }
@@ -157,6 +158,48 @@ TEST(Photon, FresnelThickSlabMatchesOneDimensionalMonteCarlo) {
     // Channels 1 and 2 trace the same medium with independent walks: they agree within their errors.
     EXPECT_LT(std::abs(M[1] - M[2]) / std::hypot(se[1], se[2]), 3.0);
     EXPECT_GT(est->stats()["counters"]["boundary_reflections"].get<uint64_t>(), 0u);
+}
+
+TEST(Photon, PointLightAndAmbientMatchTheHalfSpace) {
+    // The other two ways photons are emitted, on the index-matched thick slab (albedo 0.5, 0.9, 0.9):
+    //  - a point light of intensity I at height h above the centre: E(rho) = I h / (h^2 + rho^2)^1.5,
+    //    whose mean over the gather disc is (I / h^2) (2 h^2 / r^2) (1 - 1 / sqrt(1 + r^2 / h^2));
+    //    incidence within 3 degrees of the normal, where R(mu0) differs from R(1) by < 1e-4;
+    //  - ambient irradiance A (uniform radiance from every direction): M = A x the half-space's
+    //    diffuse-illumination reflectance 1 - 2 sqrt(1 - albedo) int H mu dmu.
+    const sss::Rgb ss{0.5, 0.9, 1.8}, sa{0.5, 0.1, 0.2};
+    const double h = 500.0, r = kCentralRadiusMm, I = 250000.0, A = 0.7;
+    for (bool ambient : {false, true}) {
+        scene::Scene sc = one_object_scene(thick_slab(), medium_profile(ss, sa, 1.0), 0.0f);
+        if (ambient) {
+            sc.lights.clear();
+            sc.ambient = glm::vec3(float(A));
+        } else {
+            sc.lights[0].type = scene::LightType::Point;
+            sc.lights[0].position = {0.0f, 0.0f, float(h)};
+            sc.lights[0].intensity = float(I);
+        }
+        const SceneGeometry geometry(sc);
+        const Shading shading(geometry);
+        PhotonOptions o;
+        o.photons_per_light = ambient ? 150'000 : 100'000;
+        o.gather_radius_mm = r;
+        o.seed = 4242;
+        const auto est = reference::make_photon_estimator(shading, o);
+        glm::vec3 se;
+        const glm::vec3 M = est->exitance(top_point(geometry, 0, 0), se);
+        const double E_mean = I / (h * h) * (2.0 * h * h / (r * r)) * (1.0 - 1.0 / std::sqrt(1.0 + r * r / (h * h)));
+        for (int c = 0; c < 3; ++c) {
+            const double albedo = ss[c] / (ss[c] + sa[c]);
+            const double expected = ambient ? A * sss_test::half_space_diffuse_reflectance(albedo)
+                                            : E_mean * sss_test::half_space_reflectance(albedo, 1.0);
+            const double z = (M[c] - expected) / se[c];
+            std::printf("[photon] %s, albedo %.2f: M %.5f +- %.5f, expected %.5f, z = %+.2f\n",
+                        ambient ? "ambient" : "point light", albedo, M[c], se[c], expected, z);
+            EXPECT_LT(std::abs(z), 3.0) << (ambient ? "ambient" : "point light") << " channel " << c;
+            EXPECT_LT(se[c] / M[c], 0.015);
+        }
+    }
 }
 
 TEST(Photon, DeterministicForSeedAndIndependentOfThreadCount) {
@@ -262,4 +305,35 @@ TEST(Photon, TimeLimitStopsTracingWithAnEstimate) {
     EXPECT_LT(s, 5.0) << "stops within a batch of the limit";
     glm::vec3 se;
     EXPECT_GT(est->exitance(top_point(g, 0, 0), se).x, 0.0f);
+}
+
+// Benchmark, not a test (disabled; run with --gtest_also_run_disabled_tests --gtest_filter='*Benchmark*'):
+// photons per second on a head-sized sphere of Jensen's skin1 (radius 80 mm, eta 1.3, specular
+// on), and the seconds to a 1 % standard error of M over a face-sized region (the cap cut by a
+// ball of radius 75 mm around the lit pole: area pi 75^2 = 17 671 mm^2 on a sphere, exactly) and
+// per pixel (a 1 mm gather ball at the pole). Standard errors fall as 1 / sqrt(time).
+TEST(Photon, DISABLED_SphereFaceBenchmark) {
+    const sss::Medium& skin = sss::find_medium("skin1");
+    const scene::Scene sc = one_object_scene(scene::make_sphere(80.0f, 96), medium_profile(skin.sigma_s_prime, skin.sigma_a, 1.3), 1.0f);
+    const SceneGeometry geometry(sc);
+    const Shading shading(geometry);
+    PhotonOptions o;
+    o.photons_per_light = 100'000;
+    o.seed = 3;
+    for (double r : {75.0, 1.0}) {
+        o.gather_radius_mm = r;
+        const auto est = reference::make_photon_estimator(shading, o);
+        const nlohmann::json st = est->stats();
+        const double s = st["trace_seconds"].get<double>();
+        glm::vec3 se;
+        const glm::vec3 M = est->exitance(top_point(geometry, 0, 0), se);
+        double worst = 0;
+        for (int c = 0; c < 3; ++c) worst = std::max(worst, double(se[c] / M[c]));
+        std::printf("[photon bench] skin1 sphere r 80 mm, %s photons, %d threads: %.3g photons/s, %.3g walks/s, "
+                    "%.3g collisions/s; gather ball %.0f mm: M (%.4f %.4f %.4f) +- (%.2f %.2f %.2f) %%; "
+                    "seconds to 1 %% (worst channel): %.3g\n",
+                    st["photons"].dump().c_str(), st["threads"].get<int>(), st["photons_per_second"].get<double>(),
+                    st["walks_per_second"].get<double>(), st["counters"]["collisions"].get<double>() / s, r, M.x, M.y,
+                    M.z, 100 * se.x / M.x, 100 * se.y / M.y, 100 * se.z / M.z, s * (worst / 0.01) * (worst / 0.01));
+    }
 }

@@ -44,6 +44,11 @@ struct HFunction {
         for (size_t j = 0; j < x.size(); ++j) s += q[j] * x[j] * H[j] / (mu + x[j]);
         return 1.0 / (std::sqrt(1.0 - w) + 0.5 * w * s);
     }
+    double first_moment() const {  // int_0^1 H(mu) mu dmu
+        double s = 0;
+        for (size_t j = 0; j < x.size(); ++j) s += q[j] * x[j] * H[j];
+        return s;
+    }
     double zeroth_moment() const {
         double s = 0;
         for (size_t j = 0; j < x.size(); ++j) s += q[j] * H[j];
@@ -55,6 +60,12 @@ struct HFunction {
 // Total diffuse reflectance of an index-matched isotropic half-space lit at incidence cosine mu0.
 inline double half_space_reflectance(double albedo, double mu0) {
     return 1.0 - HFunction(albedo).eval_with(mu0) * std::sqrt(1.0 - albedo);
+}
+
+// ... and under uniform diffuse illumination (incident power ~ mu): 2 int_0^1 R(mu) mu dmu
+// = 1 - 2 sqrt(1 - albedo) int_0^1 H(mu) mu dmu.
+inline double half_space_diffuse_reflectance(double albedo) {
+    return 1.0 - 2.0 * std::sqrt(1.0 - albedo) * HFunction(albedo).first_moment();
 }
 
 }  // namespace sss_test
