@@ -85,6 +85,29 @@ void expect_one_line_naming(const std::string& message, std::initializer_list<st
 // Gather radius of the slab tests: the central disc of radius 25 mm, where M is flat.
 constexpr double kCentralRadiusMm = 25.0;
 
+// M and its standard error over the central disc of the slab's top face, the GPU's irradiance E
+// there (the shading code's entering_irradiance) and the tracer's stats.
+struct CentreEstimate {
+    glm::vec3 M{0}, se{0}, E{0};
+    nlohmann::json stats;
+};
+
+CentreEstimate estimate_at_centre(const scene::Scene& sc, uint64_t photons, uint64_t seed) {
+    const SceneGeometry geometry(sc);
+    const Shading shading(geometry);
+    PhotonOptions o;
+    o.photons_per_light = photons;
+    o.gather_radius_mm = kCentralRadiusMm;
+    o.seed = seed;
+    const auto est = reference::make_photon_estimator(shading, o);
+    CentreEstimate r;
+    const reference::SurfaceHit centre = top_point(geometry, 0, 0);
+    r.M = est->exitance(centre, r.se);
+    r.E = shading.entering_irradiance(centre);
+    r.stats = est->stats();
+    return r;
+}
+
 }  // namespace
 
 TEST(Photon, IndexMatchedThickSlabMatchesChandrasekhar) {
@@ -92,18 +115,12 @@ TEST(Photon, IndexMatchedThickSlabMatchesChandrasekhar) {
     // reflectance of a half-space depends on the albedo only: a check of the mm bookkeeping).
     // specular_intensity 0: no Fresnel at entry or exit, the boundary is index matched (eta = 1).
     const sss::Rgb ss{0.5, 0.9, 1.8}, sa{0.5, 0.1, 0.2};
-    const scene::Scene sc = one_object_scene(thick_slab(), medium_profile(ss, sa, 1.0), 0.0f);
-    const SceneGeometry geometry(sc);
-    const Shading shading(geometry);
-    PhotonOptions o;
-    o.photons_per_light = 300'000;
-    o.gather_radius_mm = kCentralRadiusMm;
-    o.seed = 20260101;
-    const auto est = reference::make_photon_estimator(shading, o);
-    glm::vec3 se;
-    const glm::vec3 M = est->exitance(top_point(geometry, 0, 0), se);
+    const CentreEstimate r = estimate_at_centre(one_object_scene(thick_slab(), medium_profile(ss, sa, 1.0), 0.0f),
+                                                300'000, 20260101);
+    const glm::vec3 M = r.M, se = r.se;
+    const nlohmann::json& st = r.stats;
     const double E = 1.0;  // irradiance x (1 - 0 F) x albedo^mix = 1 at normal incidence
-    const nlohmann::json st = est->stats();
+    EXPECT_EQ(r.E, glm::vec3(1.0f));
     for (int c = 0; c < 3; ++c) {
         const double albedo = ss[c] / (ss[c] + sa[c]);
         const double exact = sss_test::half_space_reflectance(albedo, 1.0);
@@ -129,19 +146,11 @@ TEST(Photon, FresnelThickSlabMatchesOneDimensionalMonteCarlo) {
     // same normalisation as M / E.
     const double eta = 1.3;
     const sss::Rgb ss{0.5, 0.9, 0.9}, sa{0.5, 0.1, 0.1};
-    const scene::Scene sc = one_object_scene(thick_slab(), medium_profile(ss, sa, eta), 1.0f);
-    const SceneGeometry geometry(sc);
-    const Shading shading(geometry);
-    PhotonOptions o;
-    o.photons_per_light = 400'000;
-    o.gather_radius_mm = kCentralRadiusMm;
-    o.seed = 777;
-    const auto est = reference::make_photon_estimator(shading, o);
-    glm::vec3 se;
-    const reference::SurfaceHit centre = top_point(geometry, 0, 0);
-    const glm::vec3 M = est->exitance(centre, se);
-    // The GPU's irradiance at normal incidence, from the shading code itself: 1 x (1 - F(1.3, 1)).
-    const glm::vec3 E = shading.entering_irradiance(centre);
+    const CentreEstimate r = estimate_at_centre(one_object_scene(thick_slab(), medium_profile(ss, sa, eta), 1.0f),
+                                                400'000, 777);
+    const glm::vec3 M = r.M, se = r.se;
+    // The GPU's irradiance at normal incidence, from the shading code: 1 x (1 - F(1.3, 1)).
+    const glm::vec3 E = r.E;
     EXPECT_NEAR(E.x, 1.0 - sss::fresnel_dielectric(eta, 1.0), 1e-6);
     for (int c = 0; c < 2; ++c) {
         sss::McOptions mo = sss::half_space(ss[c], sa[c], 0.0, eta);
@@ -157,7 +166,7 @@ TEST(Photon, FresnelThickSlabMatchesOneDimensionalMonteCarlo) {
     }
     // Channels 1 and 2 trace the same medium with independent walks: they agree within their errors.
     EXPECT_LT(std::abs(M[1] - M[2]) / std::hypot(se[1], se[2]), 3.0);
-    EXPECT_GT(est->stats()["counters"]["boundary_reflections"].get<uint64_t>(), 0u);
+    EXPECT_GT(r.stats["counters"]["boundary_reflections"].get<uint64_t>(), 0u);
 }
 
 TEST(Photon, PointLightAndAmbientMatchTheHalfSpace) {
@@ -179,15 +188,8 @@ TEST(Photon, PointLightAndAmbientMatchTheHalfSpace) {
             sc.lights[0].position = {0.0f, 0.0f, float(h)};
             sc.lights[0].intensity = float(I);
         }
-        const SceneGeometry geometry(sc);
-        const Shading shading(geometry);
-        PhotonOptions o;
-        o.photons_per_light = ambient ? 150'000 : 100'000;
-        o.gather_radius_mm = r;
-        o.seed = 4242;
-        const auto est = reference::make_photon_estimator(shading, o);
-        glm::vec3 se;
-        const glm::vec3 M = est->exitance(top_point(geometry, 0, 0), se);
+        const CentreEstimate est = estimate_at_centre(sc, ambient ? 150'000 : 100'000, 4242);
+        const glm::vec3 M = est.M, se = est.se;
         const double E_mean = I / (h * h) * (2.0 * h * h / (r * r)) * (1.0 - 1.0 / std::sqrt(1.0 + r * r / (h * h)));
         for (int c = 0; c < 3; ++c) {
             const double albedo = ss[c] / (ss[c] + sa[c]);
