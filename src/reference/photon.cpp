@@ -30,6 +30,9 @@
 //     (total internal reflection included), else it leaves and its position and power are tallied.
 //     s = 0: the boundary is index matched, every photon reaching it leaves. A photon that leaves
 //     is not traced further (the GPU's irradiance holds direct light only: no re-entry).
+//     The volume is the union of the mesh's closed parts: parts may overlap (the bust's ears are
+//     closed plates buried in the head); a walk counts the parts it is in and leaves only through
+//     a face with nothing of the object outside it.
 //  5. Density estimation (exitance()): M(x_o) = sum_j P_j / (pi r^2) over the exit points of the
 //     same object within the 3-D ball of radius r around x_o whose normal faces the same side
 //     (dot > 0, so the far side of a thin part is not counted).
@@ -85,6 +88,8 @@ constexpr uint64_t kMaxEvents = 1'000'000;    // collisions per walk before it i
 constexpr double kMaxCosineRatio = 4.0;       // cap of cos_shading / cos_geometric at entry
 constexpr double kAutoNeighbours = 400.0;     // exit points per channel in an automatic gather ball
 constexpr double kBatchSeconds = 0.5;         // how long a batch of chunks should take
+constexpr int kMaxInside = 8;                 // overlapping closed parts a walk may be inside at once
+constexpr uint64_t kInsideCheckEvery = 256;   // collisions between checks that a walk is still inside
 
 using Clock = std::chrono::steady_clock;
 
@@ -132,15 +137,20 @@ struct ExitPoint {
 struct Counters {
     uint64_t emitted = 0, entered = 0, missed = 0, blocked = 0, walks = 0, exited = 0, absorbed = 0,
              leaked = 0, truncated = 0, events = 0, boundary_reflections = 0;
+    glm::dvec3 entered_power{0}, exit_power{0}, leaked_power{0};  // before 1 / N
     void add(const Counters& o) {
         emitted += o.emitted, entered += o.entered, missed += o.missed, blocked += o.blocked;
         walks += o.walks, exited += o.exited, absorbed += o.absorbed, leaked += o.leaked;
         truncated += o.truncated, events += o.events, boundary_reflections += o.boundary_reflections;
+        entered_power += o.entered_power, exit_power += o.exit_power, leaked_power += o.leaked_power;
     }
-    nlohmann::json to_json() const {
+    nlohmann::json to_json(double inv_n) const {
+        const glm::dvec3 pin = entered_power * inv_n, pout = exit_power * inv_n, plost = leaked_power * inv_n;
         return {{"emitted", emitted}, {"entered", entered}, {"missed", missed}, {"blocked", blocked},
                 {"walks", walks}, {"exited", exited}, {"absorbed", absorbed}, {"leaked", leaked},
-                {"truncated", truncated}, {"collisions", events}, {"boundary_reflections", boundary_reflections}};
+                {"truncated", truncated}, {"collisions", events}, {"boundary_reflections", boundary_reflections},
+                {"entered_power", {pin.x, pin.y, pin.z}}, {"exit_power", {pout.x, pout.y, pout.z}},
+                {"leaked_power", {plost.x, plost.y, plost.z}}};
     }
 };
 
@@ -202,8 +212,8 @@ private:
     void trace_chunk(const Emitter& e, uint64_t chunk, uint64_t photons, ChunkResult& out) const;
     bool start_photon(const Emitter& e, sss::mc::Xoshiro256& rng, SurfaceHit& hit, glm::dvec3& dir,
                       glm::dvec3& weight, Counters& c) const;
-    void walk(int object, int channel, glm::dvec3 pos, glm::dvec3 dir, double power, sss::mc::Xoshiro256& rng,
-              ChunkResult& out) const;
+    void walk(int object, int channel, glm::dvec3 pos, glm::dvec3 dir, int64_t entry_triangle, double power,
+              sss::mc::Xoshiro256& rng, ChunkResult& out) const;
 
     const Shading& shading_;
     const SceneGeometry& geometry_;
@@ -359,7 +369,7 @@ PhotonEstimator::PhotonEstimator(const Shading& shading, const PhotonOptions& op
               {"threads", threads},
               {"time_limit_s", options.time_limit_s},
               {"stopped_by_time_limit", traced < n_total},
-              {"counters", counters.to_json()},
+              {"counters", counters.to_json(inv_n)},
               {"objects", objects},
               {"estimator",
                "fixed-radius ball gather: M(x) = sum P_j / (pi r^2) over exit points within r whose normal faces "
@@ -445,6 +455,16 @@ bool PhotonEstimator::start_photon(const Emitter& e, sss::mc::Xoshiro256& rng, S
         const glm::dvec3 n(m.shading_normal), t1 = perpendicular(n), t2 = glm::cross(n, t1);
         L = rr * std::cos(phi) * t1 + rr * std::sin(phi) * t2 + std::sqrt(std::max(0.0, 1.0 - u1)) * n;
         cos_geometric = -1;  // no projected-density correction: ambient is per unit area already
+        ++c.emitted;
+        // Ambient is unshadowed (as on the GPU), but a point of a part buried inside another part
+        // of the object (a back face of the object first towards L) is not on the surface.
+        const glm::dvec3 ng(hit.geometric_normal);
+        const glm::dvec3 from = glm::dvec3(hit.position) + 8.0 * double(geometry_.ray_epsilon()) * ng;
+        const auto h = geometry_.intersect_object(e.object, glm::vec3(from), glm::vec3(L));
+        if (glm::dot(L, ng) <= 0 || (h && glm::dot(glm::dvec3(h->geometric_normal), L) > 0)) {
+            ++c.blocked;
+            return false;
+        }
     } else {
         glm::dvec3 origin, d;
         if (e.kind == EmitterKind::Directional) {
@@ -477,7 +497,6 @@ bool PhotonEstimator::start_photon(const Emitter& e, sss::mc::Xoshiro256& rng, S
             return false;
         }
     }
-    if (e.kind == EmitterKind::Ambient) ++c.emitted;
     const scene::Material& mat = sc.objects[e.object].material;
     const SurfaceMaterial m = shading_.material_at(hit);
     const double s = m.specular_scale;
@@ -501,23 +520,36 @@ bool PhotonEstimator::start_photon(const Emitter& e, sss::mc::Xoshiro256& rng, S
 }
 
 // Step 3-4: one channel's random walk from just inside the entry point until it leaves or dies.
-void PhotonEstimator::walk(int object, int channel, glm::dvec3 pos, glm::dvec3 dir, double power,
-                           sss::mc::Xoshiro256& rng, ChunkResult& out) const {
+void PhotonEstimator::walk(int object, int channel, glm::dvec3 pos, glm::dvec3 dir, int64_t entry_triangle,
+                           double power, sss::mc::Xoshiro256& rng, ChunkResult& out) const {
     const ObjectMedium& med = media_[object];
     const double ss = med.sigma_s[channel], st = ss + med.sigma_a[channel];
     const double world_per_mm = 1.0 / geometry_.mm_per_world_unit(object);
-    const double offset = 8.0 * geometry_.ray_epsilon();
+    // A walk goes on from a face from the hit point itself, skipping hits closer than t_skip along
+    // the ray (the face just crossed, or its neighbour when the hit was on an edge) and any hit of
+    // that same triangle (a grazing ray off a plane meets it again beyond t_skip through rounding
+    // alone; a straight ray cannot meet a plane twice). No offset along the normal: that would
+    // jump over another face within the offset (where the bust's ears pass through its head the
+    // two surfaces meet at an angle), and the count of parts the walk is in would be off.
+    const float t_skip = geometry_.ray_epsilon();
+    float t_min = t_skip;               // the walk starts on the entry face...
+    int64_t last_triangle = entry_triangle;  // ... of this triangle
     Counters& c = out.counters;
     ++c.walks;
     double w = 1.0;  // relative weight (implicit capture)
     double tau = rng.optical_depth();
     uint64_t events = 0;
+    int inside = 1;
     while (true) {
         const double flight = st > 0 ? tau / st * world_per_mm : 1e30;  // world units
-        const auto h = geometry_.intersect_object(object, glm::vec3(pos), glm::vec3(dir), 0.0f,
-                                                  float(std::min(flight, 1e30)));
+        const float t_max = float(std::min(flight, 1e30));
+        auto h = geometry_.intersect_object(object, glm::vec3(pos), glm::vec3(dir), t_min, t_max);
+        if (h && int64_t(h->triangle) == last_triangle)
+            h = geometry_.intersect_object(object, glm::vec3(pos), glm::vec3(dir), h->t + t_skip, t_max);
         if (!h) {  // collision inside
             pos += dir * flight;
+            t_min = 0.0f;
+            last_triangle = -1;
             if (++events > kMaxEvents) {
                 ++c.truncated;
                 break;
@@ -528,26 +560,48 @@ void PhotonEstimator::walk(int object, int channel, glm::dvec3 pos, glm::dvec3 d
             }
             sss::mc::scatter(dir.x, dir.y, dir.z, sss::mc::sample_hg(0.0, rng.uniform()), rng.uniform());
             tau = rng.optical_depth();
+            // Now and then: is the photon still inside? A ray from inside a closed surface hits it
+            // in every direction; none means the walk slipped out through a crack of the mesh.
+            if (events % kInsideCheckEvery == 0 &&
+                !geometry_.intersect_object(object, glm::vec3(pos), glm::vec3(dir))) {
+                ++c.leaked;
+                c.leaked_power[channel] += power * w;
+                break;
+            }
             continue;
         }
-        // The boundary: the optical depth left carries on after an internal reflection.
+        // A face: the optical depth left carries on across it (or after an internal reflection).
         if (st > 0) tau = std::max(0.0, tau - st * double(h->t) / world_per_mm);
         const glm::dvec3 ng(h->geometric_normal);
         const double cos_out = glm::dot(dir, ng);
-        if (cos_out <= 0) {  // reached the surface from outside: lost through a crack of the mesh
-            ++c.leaked;
-            break;
+        // The volume is the union of the mesh's closed parts (overlapping parts are allowed, e.g.
+        // the bust's ears buried in its head): `inside` counts the parts the photon is in; faces
+        // crossed with inside > 1 join parts of the same medium, index matched.
+        if (cos_out <= 0 || inside > 1) {
+            inside += cos_out <= 0 ? 1 : -1;
+            if (inside > kMaxInside) {  // in more parts than any real overlap: lost through a crack
+                ++c.leaked;
+                c.leaked_power[channel] += power * w;
+                break;
+            }
+            pos = glm::dvec3(h->position);
+            t_min = t_skip;
+            last_triangle = h->triangle;
+            continue;
         }
         const double s = shading_.material_at(*h).specular_scale;
         const double F = s > 0 ? s * sss::fresnel_dielectric(1.0 / med.eta, cos_out) : 0.0;
         if (F > 0 && rng.uniform() < F) {  // internal reflection (total beyond the critical angle)
             ++c.boundary_reflections;
             dir = glm::normalize(dir - 2.0 * cos_out * ng);
-            pos = glm::dvec3(h->position) - offset * ng;
+            pos = glm::dvec3(h->position);
+            t_min = t_skip;
+            last_triangle = h->triangle;
             continue;
         }
         out.exits.push_back({h->position, h->normal, float(power * w), uint8_t(channel), uint16_t(object)});
         ++c.exited;
+        c.exit_power[channel] += power * w;
         break;
     }
     c.events += events;
@@ -556,14 +610,14 @@ void PhotonEstimator::walk(int object, int channel, glm::dvec3 pos, glm::dvec3 d
 void PhotonEstimator::trace_chunk(const Emitter& e, uint64_t chunk, uint64_t photons, ChunkResult& out) const {
     const uint64_t emitter_index = uint64_t(&e - emitters_.data());
     sss::mc::Xoshiro256 rng(options_.seed, (emitter_index << 40) ^ chunk);
-    const double offset = 8.0 * geometry_.ray_epsilon();
     for (uint64_t i = 0; i < photons; ++i) {
         SurfaceHit hit;
         glm::dvec3 dir, weight;
         if (!start_photon(e, rng, hit, dir, weight, out.counters)) continue;
-        const glm::dvec3 pos = glm::dvec3(hit.position) - offset * glm::dvec3(hit.geometric_normal);
+        out.counters.entered_power += weight;
+        const glm::dvec3 pos(hit.position);
         for (int ch = 0; ch < 3; ++ch)
-            if (weight[ch] > 0) walk(e.object, ch, pos, dir, weight[ch], rng, out);
+            if (weight[ch] > 0) walk(e.object, ch, pos, dir, int64_t(hit.triangle), weight[ch], rng, out);
     }
 }
 

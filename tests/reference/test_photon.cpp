@@ -204,6 +204,54 @@ TEST(Photon, PointLightAndAmbientMatchTheHalfSpace) {
     }
 }
 
+TEST(Photon, NonAbsorbingSphereReturnsAllPowerThroughItsSurface) {
+    // sigma_a = 0: a photon that enters can only leave (implicit capture keeps weight 1, so Russian
+    // roulette never fires), with Fresnel internal reflection at a curved tessellated surface: the
+    // power leaving equals the power entering, and no walk leaks through the mesh or is truncated.
+    const scene::Scene sc = one_object_scene(scene::make_sphere(15.0f, 48), medium_profile({1.0, 2.0, 0.5}, {0, 0, 0}, 1.4), 1.0f);
+    const SceneGeometry geometry(sc);
+    const Shading shading(geometry);
+    PhotonOptions o;
+    o.photons_per_light = 4'000;
+    const nlohmann::json c = reference::make_photon_estimator(shading, o)->stats()["counters"];
+    for (int ch = 0; ch < 3; ++ch) {
+        const double in = c["entered_power"][ch].get<double>(), out = c["exit_power"][ch].get<double>();
+        EXPECT_GT(in, 0.0);
+        EXPECT_NEAR(out / in, 1.0, 1e-9) << "channel " << ch;
+    }
+    EXPECT_EQ(c["leaked"].get<uint64_t>(), 0u);
+    EXPECT_EQ(c["truncated"].get<uint64_t>(), 0u);
+    EXPECT_EQ(c["absorbed"].get<uint64_t>(), 0u);
+    EXPECT_EQ(c["exited"].get<uint64_t>(), c["walks"].get<uint64_t>());
+    EXPECT_GT(c["boundary_reflections"].get<uint64_t>(), 0u);
+}
+
+TEST(Photon, OverlappingClosedPartsAreOneVolume) {
+    // The procedural bust's ears are closed plates whose front edge is buried in the closed head:
+    // the volume is their union. With sigma_a = 0 every walk must leave through the outer surface
+    // (exit power = entered power) and none may count as leaked; ambient photons are not started
+    // on the buried parts of the ears (counted as blocked). mfp 20 mm keeps the walks short.
+    scene::Scene sc = one_object_scene(scene::make_bust(32), medium_profile({0.05, 0.05, 0.05}, {0, 0, 0}, 1.4), 1.0f);
+    sc.lights[0].direction = {0.6f, -0.3f, -0.2f};  // onto the ear side
+    sc.ambient = glm::vec3(0.2f);
+    const SceneGeometry geometry(sc);
+    ASSERT_TRUE(geometry.open_edges(0).empty());
+    const Shading shading(geometry);
+    PhotonOptions o;
+    o.photons_per_light = 3'000;
+    const nlohmann::json c = reference::make_photon_estimator(shading, o)->stats()["counters"];
+    // A walk that slips out through rounding is caught (leaked) rather than walking on outside; the
+    // walks of an earlier version that offset points along the normal did so 2-3 times in 1e4.
+    for (int ch = 0; ch < 3; ++ch)
+        EXPECT_NEAR((c["exit_power"][ch].get<double>() + c["leaked_power"][ch].get<double>()) /
+                        c["entered_power"][ch].get<double>(),
+                    1.0, 1e-9);
+    EXPECT_LE(double(c["leaked"].get<uint64_t>()), 1e-4 * c["walks"].get<double>()) << c.dump();
+    EXPECT_EQ(c["exited"].get<uint64_t>() + c["leaked"].get<uint64_t>(), c["walks"].get<uint64_t>()) << c.dump();
+    EXPECT_EQ(c["truncated"].get<uint64_t>(), 0u);
+    EXPECT_GT(c["blocked"].get<uint64_t>(), 0u);
+}
+
 TEST(Photon, DeterministicForSeedAndIndependentOfThreadCount) {
     const scene::Scene sc = one_object_scene(scene::make_sphere(30.0f, 48), medium_profile({1.0, 1.2, 1.5}, {0.1, 0.2, 0.3}, 1.4), 1.0f);
     const SceneGeometry geometry(sc);
@@ -320,7 +368,7 @@ TEST(Photon, DISABLED_SphereFaceBenchmark) {
     const SceneGeometry geometry(sc);
     const Shading shading(geometry);
     PhotonOptions o;
-    o.photons_per_light = 100'000;
+    o.photons_per_light = 300'000;
     o.seed = 3;
     for (double r : {75.0, 1.0}) {
         o.gather_radius_mm = r;
