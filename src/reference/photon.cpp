@@ -57,8 +57,8 @@
 //
 // Determinism: photons are traced in fixed chunks of kChunk, each chunk with its own xoshiro256**
 // stream seeded by (seed, emitter, chunk); chunks run in parallel (TBB) and their exit points are
-// concatenated in chunk order; the grid sorts them stably. The result depends only on the seed and
-// the number of photons traced, not on the thread count. With a time limit, tracing goes in
+// concatenated per emitter in chunk order; the grid sorts them stably. The result depends only on
+// the seed and the number of photons traced, not on the thread count or the batches. With a time limit, tracing goes in
 // batches (the same chunks of every emitter) and stops after the batch that passes the limit, so
 // the photon count (reported) depends on the machine's speed.
 #include "reference/photon.h"
@@ -278,8 +278,9 @@ PhotonEstimator::PhotonEstimator(const Shading& shading, const PhotonOptions& op
     // from the previous batch's speed, growing at most 4x, starting with one chunk per emitter.
     const double batch_s = options.time_limit_s > 0 ? std::min(kBatchSeconds, 0.1 * options.time_limit_s) : kBatchSeconds;
     uint64_t n_chunks = 1;
-    std::vector<ExitPoint> exits;
-    Counters counters;
+    // Exit points and counters per emitter, each in chunk order: the same whatever the batches.
+    std::vector<std::vector<ExitPoint>> exits(emitters_.size());
+    std::vector<Counters> emitter_counters(emitters_.size());
     uint64_t chunks_done = 0, batches = 0;
     const auto trace_start = Clock::now();
     double setup_s = seconds_since(t0);
@@ -297,9 +298,9 @@ PhotonEstimator::PhotonEstimator(const Shading& shading, const PhotonOptions& op
             trace_chunk(emitters_[e], chunk, count, results[t]);
         });
         // Ordered reduction: emitter-major, chunk order within an emitter.
-        for (ChunkResult& r : results) {
-            exits.insert(exits.end(), r.exits.begin(), r.exits.end());
-            counters.add(r.counters);
+        for (uint64_t t = 0; t < tasks; ++t) {
+            exits[t / n_chunks].insert(exits[t / n_chunks].end(), results[t].exits.begin(), results[t].exits.end());
+            emitter_counters[t / n_chunks].add(results[t].counters);
         }
         chunks_done += n_chunks;
         ++batches;
@@ -320,13 +321,16 @@ PhotonEstimator::PhotonEstimator(const Shading& shading, const PhotonOptions& op
     const double inv_n = traced > 0 ? 1.0 / double(traced) : 0.0;
     std::vector<std::vector<ExitPoint>> per_object(sc.objects.size());
     std::vector<std::array<uint64_t, 3>> exits_per_channel(sc.objects.size(), {0, 0, 0});
-    for (ExitPoint& p : exits) {
-        p.power = float(double(p.power) * inv_n);
-        per_object[p.object].push_back(p);
-        ++exits_per_channel[p.object][p.channel];
+    Counters counters;
+    for (size_t e = 0; e < emitters_.size(); ++e) {
+        counters.add(emitter_counters[e]);
+        for (ExitPoint& p : exits[e]) {
+            p.power = float(double(p.power) * inv_n);
+            per_object[p.object].push_back(p);
+            ++exits_per_channel[p.object][p.channel];
+        }
+        std::vector<ExitPoint>().swap(exits[e]);
     }
-    exits.clear();
-    exits.shrink_to_fit();
     grids_.resize(sc.objects.size());
     radius_mm_.assign(sc.objects.size(), 0.0);
     nlohmann::json objects = nlohmann::json::array();

@@ -253,7 +253,9 @@ TEST(Photon, OverlappingClosedPartsAreOneVolume) {
 }
 
 TEST(Photon, DeterministicForSeedAndIndependentOfThreadCount) {
-    const scene::Scene sc = one_object_scene(scene::make_sphere(30.0f, 48), medium_profile({1.0, 1.2, 1.5}, {0.1, 0.2, 0.3}, 1.4), 1.0f);
+    // Two emitters (the light and ambient), so the order in which their chunks are gathered counts.
+    scene::Scene sc = one_object_scene(scene::make_sphere(30.0f, 48), medium_profile({1.0, 1.2, 1.5}, {0.1, 0.2, 0.3}, 1.4), 1.0f);
+    sc.ambient = glm::vec3(0.3f);
     const SceneGeometry geometry(sc);
     const Shading shading(geometry);
     PhotonOptions o;
