@@ -268,8 +268,8 @@ PhotonEstimator::PhotonEstimator(const Shading& shading, const PhotonOptions& op
     }
     make_emitters();
 
-    // Trace in batches: batch b covers chunks [b B, (b + 1) B) of every emitter, so that all
-    // emitters have traced the same photon count whenever tracing stops.
+    // Trace in batches: each batch covers the next chunks of every emitter, so that all emitters
+    // have traced the same photon count whenever tracing stops.
     const uint64_t n_total = options.photons_per_light;
     const uint64_t chunks_total = (n_total + kChunk - 1) / kChunk;
     const uint64_t threads = uint64_t(std::max(1, tbb::this_task_arena::max_concurrency()));
