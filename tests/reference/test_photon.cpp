@@ -204,6 +204,46 @@ TEST(Photon, PointLightAndAmbientMatchTheHalfSpace) {
     }
 }
 
+TEST(Photon, SpotLightFalloffMatchesTheGpuIrradiance) {
+    // A spot light 500 mm above the slab's centre, its axis tilted 10 degrees so the gather disc sits
+    // on the falloff ramp between the inner (5 deg) and outer (15 deg) cones: expected M = R(1) x the
+    // mean over the disc of the GPU's irradiance (Shading::entering_irradiance, equal-area polar
+    // quadrature). R is narrow (1 / sigma_tr < 2 mm) against the ramp (~90 mm), so convolving E with
+    // R changes its disc mean by < 0.1 %.
+    const sss::Rgb ss{0.5, 0.9, 1.8}, sa{0.5, 0.1, 0.2};
+    const double r = kCentralRadiusMm;
+    scene::Scene sc = one_object_scene(thick_slab(), medium_profile(ss, sa, 1.0), 0.0f);
+    scene::Light& spot = sc.lights[0];
+    spot.type = scene::LightType::Spot;
+    spot.position = {0.0f, 0.0f, 500.0f};
+    const float tilt = glm::radians(10.0f);
+    spot.direction = {std::sin(tilt), 0.0f, -std::cos(tilt)};
+    spot.inner_cone_deg = 5.0f;
+    spot.outer_cone_deg = 15.0f;
+    spot.intensity = 250000.0f;
+    const CentreEstimate est = estimate_at_centre(sc, 100'000, 99);
+    const SceneGeometry geometry(sc);
+    const Shading shading(geometry);
+    double E_mean = 0;
+    const int rings = 40, sectors = 64;
+    for (int i = 0; i < rings; ++i)
+        for (int j = 0; j < sectors; ++j) {
+            const double rho = r * std::sqrt((i + 0.5) / rings), phi = 2.0 * M_PI * (j + 0.5) / sectors;
+            E_mean += shading.entering_irradiance(top_point(geometry, float(rho * std::cos(phi)), float(rho * std::sin(phi)))).x;
+        }
+    E_mean /= rings * sectors;
+    const double E_centre = shading.entering_irradiance(top_point(geometry, 0, 0)).x;
+    EXPECT_LT(E_centre, 0.9 * 250000.0 / (500.0 * 500.0)) << "the disc must lie on the falloff ramp";
+    for (int c = 0; c < 3; ++c) {
+        const double expected = E_mean * sss_test::half_space_reflectance(ss[c] / (ss[c] + sa[c]), 1.0);
+        const double z = (est.M[c] - expected) / est.se[c];
+        std::printf("[photon] spot light (falloff %.3f at the centre), channel %d: M %.5f +- %.5f, expected %.5f, z = %+.2f\n",
+                    E_centre / (250000.0 / (500.0 * 500.0)), c, est.M[c], est.se[c], expected, z);
+        EXPECT_LT(std::abs(z), 3.0) << "channel " << c;
+        EXPECT_LT(est.se[c] / est.M[c], 0.015);
+    }
+}
+
 TEST(Photon, NonAbsorbingSphereReturnsAllPowerThroughItsSurface) {
     // sigma_a = 0: a photon that enters can only leave (implicit capture keeps weight 1, so Russian
     // roulette never fires), with Fresnel internal reflection at a curved tessellated surface: the
@@ -246,6 +286,7 @@ TEST(Photon, OverlappingClosedPartsAreOneVolume) {
         EXPECT_NEAR((c["exit_power"][ch].get<double>() + c["leaked_power"][ch].get<double>()) /
                         c["entered_power"][ch].get<double>(),
                     1.0, 1e-9);
+    std::printf("[photon] bust, sigma_a 0: %s of %s walks leaked\n", c["leaked"].dump().c_str(), c["walks"].dump().c_str());
     EXPECT_LE(double(c["leaked"].get<uint64_t>()), 1e-4 * c["walks"].get<double>()) << c.dump();
     EXPECT_EQ(c["exited"].get<uint64_t>() + c["leaked"].get<uint64_t>(), c["walks"].get<uint64_t>()) << c.dump();
     EXPECT_EQ(c["truncated"].get<uint64_t>(), 0u);
