@@ -13,15 +13,25 @@
 namespace reference {
 
 struct PhotonOptions {
+    // Photons per light and traced object (ambient light, when the scene has it, counts as a light).
     uint64_t photons_per_light = 2'000'000;
-    double gather_radius_mm = 0;  // 0: automatic
+    // Radius of the gather ball (mm); 0: automatic (400 exit points per channel at the object's
+    // mean exit density). Bias ~ (r^2 / 8) laplacian(M); standard error ~ 1 / r.
+    double gather_radius_mm = 0;
     uint64_t seed = 1;
-    double time_limit_s = 0;      // 0: none
-    Progress progress;
+    double time_limit_s = 0;      // 0: none; else tracing stops after the batch that passes it
+    Progress progress;            // optional: called between batches with "photons"
 };
 
-// Throws sss::Error (one line) for an object whose profile names no medium, or whose mesh is not
-// closed (naming open edges).
+// Traces every object that has a profile (in the constructor: all the work is done on return);
+// exitance(x_o, se) is then a const, thread-safe lookup that needs only x_o.object, position and
+// normal. Objects without a profile are not traced: their exitance is the GPU's local diffuse
+// M = E (Shading::entering_irradiance), se 0. The estimator keeps references to `shading` and its
+// geometry and scene: they must outlive it. stats(): photon counts, speed, per-object radius and
+// exit counts, leak/absorption counters, power bookkeeping, the estimator's bias/variance.
+// Throws sss::Error (one line) for an object whose profile names no medium (medium_of), a layered
+// medium, a mesh that is not closed (naming its first open edges with coordinates), a time limit
+// spent before any photon is traced, no photons, or a negative/NaN radius or time limit.
 std::unique_ptr<ExitanceEstimator> make_photon_estimator(const Shading& shading, const PhotonOptions& options);
 
 }  // namespace reference
