@@ -58,9 +58,11 @@
 // Determinism: photons are traced in fixed chunks of kChunk, each chunk with its own xoshiro256**
 // stream seeded by (seed, emitter, chunk); chunks run in parallel (TBB) and their exit points are
 // concatenated per emitter in chunk order; the grid sorts them stably. The result depends only on
-// the seed and the number of photons traced, not on the thread count or the batches. With a time limit, tracing goes in
-// batches (the same chunks of every emitter) and stops after the batch that passes the limit, so
-// the photon count (reported) depends on the machine's speed.
+// the seed and the number of photons traced, not on the thread count or the batches. With a time
+// limit, tracing goes in batches (the same chunks of every emitter) and stops after the batch that
+// passes the limit, so the photon count (reported) depends on the machine's speed; when even the
+// first batch (one chunk of kChunk photons per emitter) passes it, the limit is too short for any
+// estimate: an error, not a result that overran the limit many times.
 #include "reference/photon.h"
 
 #include <algorithm>
@@ -312,7 +314,15 @@ PhotonEstimator::PhotonEstimator(const Shading& shading, const PhotonOptions& op
             if (options.time_limit_s > 0) done = std::max(done, elapsed / options.time_limit_s);
             options.progress(std::min(done, 1.0), "photons");
         }
-        if (options.time_limit_s > 0 && elapsed >= options.time_limit_s) break;
+        if (options.time_limit_s > 0 && elapsed >= options.time_limit_s) {
+            // The first batch (one chunk per emitter) is the least work that gives an estimate.
+            if (batches == 1)
+                throw sss::Error("photon: time limit " + fmt(options.time_limit_s) +
+                                 " s is too short: the first " + std::to_string(std::min(kChunk, n_total)) +
+                                 " photons per emitter (" + std::to_string(emitters_.size()) + " emitters) took " +
+                                 fmt(elapsed) + " s");
+            break;
+        }
     }
     const double trace_s = seconds_since(trace_start);
     const uint64_t traced = std::min(n_total, chunks_done * kChunk);  // per emitter

@@ -31,7 +31,8 @@ struct PhotonOptions {
 // exit counts, leak/absorption counters, power bookkeeping, the estimator's bias/variance.
 // Throws sss::Error (one line) for an object whose profile names no medium (medium_of), a layered
 // medium, a mesh that is not closed (naming its first open edges with coordinates), a time limit
-// spent before any photon is traced, no photons, or a negative/NaN radius or time limit.
+// shorter than the first batch (1024 photons per emitter) or than setting up, no photons, or a
+// negative/NaN radius or time limit.
 std::unique_ptr<ExitanceEstimator> make_photon_estimator(const Shading& shading, const PhotonOptions& options);
 
 }  // namespace reference

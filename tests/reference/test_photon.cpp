@@ -361,8 +361,10 @@ TEST(Photon, ErrorsAreOneLineNamingTheProblem) {
         const SceneGeometry g(sc);
         const Shading sh(g);
         PhotonOptions o;
-        o.time_limit_s = 1e-9;
-        expect_one_line_naming(error_of(sh, o), {"time limit", "too short"});
+        o.time_limit_s = 1e-9;  // spent while setting up
+        expect_one_line_naming(error_of(sh, o), {"time limit", "too short", "no photon"});
+        o.time_limit_s = 1e-4;  // the first 1024 photons take milliseconds
+        expect_one_line_naming(error_of(sh, o), {"time limit", "too short", "first 1024 photons"});
         o = {};
         o.photons_per_light = 0;
         expect_one_line_naming(error_of(sh, o), {"photons"});
@@ -373,12 +375,13 @@ TEST(Photon, ErrorsAreOneLineNamingTheProblem) {
 }
 
 TEST(Photon, TimeLimitStopsTracingWithAnEstimate) {
-    const scene::Scene sc = one_object_scene(thick_slab(), medium_profile({1, 1, 1}, {0.01, 0.01, 0.01}, 1.3), 1.0f);
+    // Albedo 0.9: the first batch (1024 photons) takes a few ms, far below the limit.
+    const scene::Scene sc = one_object_scene(thick_slab(), medium_profile({0.9, 0.9, 0.9}, {0.1, 0.1, 0.1}, 1.3), 1.0f);
     const SceneGeometry g(sc);
     const Shading sh(g);
     PhotonOptions o;
     o.photons_per_light = 1'000'000'000;
-    o.time_limit_s = 0.3;
+    o.time_limit_s = 0.5;
     int calls = 0;
     double last = 0;
     o.progress = [&](double done, const std::string& what) {
@@ -393,6 +396,7 @@ TEST(Photon, TimeLimitStopsTracingWithAnEstimate) {
     const nlohmann::json st = est->stats();
     EXPECT_TRUE(st["stopped_by_time_limit"].get<bool>());
     EXPECT_GT(st["photons"].get<uint64_t>(), 0u);
+    EXPECT_GT(st["batches"].get<uint64_t>(), 1u);
     EXPECT_LT(st["photons"].get<uint64_t>(), o.photons_per_light);
     EXPECT_GT(calls, 0);
     EXPECT_LT(s, 5.0) << "stops within a batch of the limit";
