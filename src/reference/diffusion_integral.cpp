@@ -289,16 +289,17 @@ public:
                     : RadialProfile::from_model(medium_of(objects[oi], s.profile_model)));
             o.full = std::make_unique<RadialSampler>(*o.profile, 0.0, false);
             if (!s.hierarchical) continue;
-            // Sample spacing: an eighth of the profile's widest scale, within the sample budget.
+            // Sample spacing: a sixteenth of the profile's widest scale, within the sample budget.
             const double area = geo.surface_area_mm2(int(oi));
             double h = s.sample_spacing_mm;
-            if (h <= 0) h = std::max(o.profile->scales_mm().back() / 8.0, std::sqrt(area / double(s.max_surface_samples)));
+            if (h <= 0) h = std::max(o.profile->scales_mm().back() / 16.0, std::sqrt(area / double(s.max_surface_samples)));
             o.h_mm = h;
             o.near = std::make_unique<RadialSampler>(*o.profile, 2.0 * h, false);
             o.far = std::make_unique<RadialSampler>(*o.profile, 2.0 * h, true);
             o.near_total = o.near->total();
             o.samples = std::min(size_t(std::ceil(area / (h * h))), s.max_surface_samples);
-            const std::vector<SurfacePoint> pts = geo.sample_surface(int(oi), o.samples, s.seed + oi);
+            const std::vector<SurfacePoint> pts = geo.stratified_surface_points(int(oi), o.samples, s.seed + oi);
+            o.samples = pts.size();
             std::vector<glm::dvec3> E(pts.size());
             std::atomic<size_t> done{0};
             tbb::parallel_for(tbb::blocked_range<size_t>(0, pts.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {

@@ -61,11 +61,11 @@ struct DiffusionSettings {
     double epsilon = 0.05;            // hierarchical: solid-angle tolerance (sr)
     int brute_samples = 256;          // probe samples per pixel (brute)
     int near_samples = 256;           // probe samples per pixel for the near part where E varies
-    // Share of the probe samples along each tangent axis (pbrt-v4 uses 1/4; 0: probes along the
-    // normal only). Tangent probes only find surface that folds back (walls parallel to n); on the
-    // bust they changed the mean radiance by < 1e-5 relative while raising the noise 10x (1024
-    // samples per pixel: mean relative standard error 0.16 % with t = 0, 1.7 % with t = 1/4).
-    double tangent_share = 0.0;
+    // Share of the probe samples along each tangent axis (pbrt-v4's 1/4; 0: probes along the normal
+    // only). Tangent probes find the surface that folds back within the profile's reach (ears,
+    // nose, chin): with skin1's 25 mm cut-off, normal-only probing erred by up to 18 % at such
+    // pixels of the bust; they cost noise (s.e. 0.36 % -> 1.5 % at 2048 samples, 160x90 bust).
+    double tangent_share = 0.25;
     uint64_t seed = 1;
     sss::ModelKind profile_model = sss::ModelKind::Gaussians;  // Gaussians: the profile's own sum
     Progress progress;

@@ -34,7 +34,7 @@ struct ReferenceOptions {
     double epsilon = 0.05;
     int brute_samples = 256;  // brute: probe samples per pixel
     int near_samples = 256;   // hierarchical: probe samples where E varies inside the near window
-    double tangent_share = 0; // probe samples per tangent axis (see DiffusionSettings)
+    double tangent_share = 0.25;  // probe samples per tangent axis (see DiffusionSettings)
     // Photon method: photons per light, gather radius (mm; 0 = automatic).
     uint64_t photons = 2'000'000;
     double gather_radius_mm = 0;

@@ -154,6 +154,25 @@ std::vector<SurfacePoint> SceneGeometry::sample_surface(int object, size_t n, ui
     const ObjectData& d = objects_[object];
     std::vector<SurfacePoint> out;
     if (n == 0 || d.area_mm2 <= 0) return out;
+    out.resize(n);
+    const double share = d.area_mm2 / double(n);
+    for (size_t i = 0; i < n; ++i) {
+        const double target = (double(i) + hash_uniform(seed, i, 0)) * share;
+        const size_t tri = std::min(size_t(std::upper_bound(d.area_cdf.begin(), d.area_cdf.end(), target) -
+                                           d.area_cdf.begin()),
+                                    d.area_cdf.size() - 1);
+        // Uniform point in the triangle (the square-root warp, pbrt-v4 SampleUniformTriangle).
+        const double su = std::sqrt(hash_uniform(seed, i, 1)), u2 = hash_uniform(seed, i, 2);
+        out[i].hit = surface_at(object, uint32_t(tri), float(su * (1.0 - u2)), float(su * u2));
+        out[i].area_mm2 = share;
+    }
+    return out;
+}
+
+std::vector<SurfacePoint> SceneGeometry::stratified_surface_points(int object, size_t n, uint64_t seed) const {
+    const ObjectData& d = objects_[object];
+    std::vector<SurfacePoint> out;
+    if (n == 0 || d.area_mm2 <= 0) return out;
     out.reserve(n + d.area_cdf.size());
     const double share = d.area_mm2 / double(n);
     // Triangle t gets floor(c_t + xi) points, c_t = its expected count (the total stays n on

@@ -55,10 +55,13 @@ public:
     // Attributes of a point given by triangle and barycentrics (b1, b2) of vertices 1 and 2.
     SurfaceHit surface_at(int object, uint32_t triangle, float b1, float b2) const;
 
-    // About n stratified area-uniform points: each triangle gets its share, placed by a
-    // low-discrepancy sequence (random numbers from a hash of seed and triangle, so the set is the
-    // same for any thread count).
+    // Exactly n area-uniform points: point i lands in the triangle whose cumulative-area interval
+    // holds (i + xi_i) / n, then uniformly inside it. Random numbers come from a hash of seed and
+    // index, so the set is the same for any thread count.
     std::vector<SurfacePoint> sample_surface(int object, size_t n, uint64_t seed) const;
+    // About n points, better stratified: each triangle gets its share (rounded at random), placed
+    // by a low-discrepancy sequence; the points' areas add up to the surface area exactly.
+    std::vector<SurfacePoint> stratified_surface_points(int object, size_t n, uint64_t seed) const;
 
     double surface_area_mm2(int object) const { return objects_[object].area_mm2; }
     double mm_per_world_unit(int object) const { return objects_[object].mm_per_unit; }

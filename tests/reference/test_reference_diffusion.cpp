@@ -114,11 +114,12 @@ TEST(ReferenceHierarchical, WithinOnePercentOfBruteOnSphereAndBust) {
         const char* name;
         const scene::Scene* s;
         uint32_t w, h;
+        int samples;
     };
-    for (const Case& c : {Case{"sphere", &sphere, 96, 96}, Case{"bust", &bust, 160, 90}}) {
+    for (const Case& c : {Case{"sphere", &sphere, 96, 96, 2048}, Case{"bust", &bust, 128, 72, 4096}}) {
         reference::ReferenceOptions o;
         o.width = c.w, o.height = c.h;
-        o.brute_samples = 1024;
+        o.brute_samples = c.samples;  // brute's own noise well below the 1 % tested
         const auto brute = reference::render_reference(*c.s, o);
         o.method = reference::Method::Hierarchical;
         const auto hier = reference::render_reference(*c.s, o);

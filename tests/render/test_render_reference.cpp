@@ -74,9 +74,9 @@ class ReferenceComparison : public GpuTest {};
 
 TEST_F(ReferenceComparison, SphereWithinTwoPercentOfBrute) {
     const scene::Scene s = scene::load_scene_file(std::string(SKIN_SOURCE_DIR) + "/assets/scenes/sphere.json");
-    const Comparison c = gpu_against_brute(s, 160, 160, 512);
-    print("sphere 160x160", c);
-    EXPECT_GT(c.all.pixels, 8000u);
+    const Comparison c = gpu_against_brute(s, 128, 128, 2048);
+    print("sphere 128x128", c);
+    EXPECT_GT(c.all.pixels, 5000u);
     EXPECT_LT(c.all.worst_relative_rms(), 0.02);
 }
 
@@ -86,7 +86,7 @@ TEST_F(ReferenceComparison, SphereWithinTwoPercentOfBrute) {
 // thin ear (3-D distance in R) and texture space cannot (issue 10, transmission). What holds, and
 // is asserted, is the bulk of the frame (95 % of the pixels within 5 %) and the energy (1 %).
 TEST_F(ReferenceComparison, BustAwayFromShadowEdgesAndThinParts) {
-    const Comparison c = gpu_against_brute(scene::default_scene(), 320, 180, 512);
+    const Comparison c = gpu_against_brute(scene::default_scene(), 320, 180, 1024);
     print("bust 320x180", c);
     EXPECT_GT(c.all.pixels, 5000u);
     for (int ch = 0; ch < 3; ++ch) {
