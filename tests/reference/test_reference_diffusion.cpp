@@ -81,6 +81,16 @@ double edge_error(const scene::Scene& s, const sss::DiffusionProfile& p, int sam
     return worst;
 }
 
+// Runs a command line; its exit status and everything it printed (stderr folded in).
+std::pair<int, std::string> run(const std::string& cmd) {
+    FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+    std::string out;
+    char buf[512];
+    while (fgets(buf, sizeof buf, p)) out += buf;
+    const int rc = pclose(p);
+    return {WEXITSTATUS(rc), out};
+}
+
 reference::ImageError frame_error(const reference::ReferenceFrame& a, const reference::ReferenceFrame& b) {
     return reference::compare_images(a.diffuse, b.diffuse, reference::interior_mask(b.object_id, b.width, b.height));
 }
@@ -137,26 +147,16 @@ TEST(ReferenceHierarchical, WithinOnePercentOfBruteOnSphereAndBust) {
 
 TEST(ReferenceBadInput, ProfileWithoutMediumForProfileModel) {
     // The GPU Gems 3 Gaussians are published numbers with no medium behind them.
-    const std::string cmd = std::string(SSS_REFERENCE) + " --scene " + SKIN_SOURCE_DIR +
-                            "/assets/scenes/sphere.json --size 16x16 --profile-model dipole --json 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    std::string out;
-    char buf[512];
-    while (fgets(buf, sizeof buf, p)) out += buf;
-    const int rc = pclose(p);
-    EXPECT_EQ(WEXITSTATUS(rc), 1);
+    const auto [rc, out] = run(std::string(SSS_REFERENCE) + " --scene " + SKIN_SOURCE_DIR +
+                               "/assets/scenes/sphere.json --size 16x16 --profile-model dipole --json");
+    EXPECT_EQ(rc, 1);
     EXPECT_NE(out.find("names no medium"), std::string::npos) << out;
     EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
 }
 
 TEST(ReferenceBadInput, TimeLimitTooShort) {
-    const std::string cmd = std::string(SSS_REFERENCE) + " --method hierarchical --size 64x36 --time-limit 0.000001 --json 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    std::string out;
-    char buf[512];
-    while (fgets(buf, sizeof buf, p)) out += buf;
-    const int rc = pclose(p);
-    EXPECT_EQ(WEXITSTATUS(rc), 1);
+    const auto [rc, out] = run(std::string(SSS_REFERENCE) + " --method brute --size 64x36 --time-limit 0.000001 --json");
+    EXPECT_EQ(rc, 1);
     EXPECT_NE(out.find("--time-limit"), std::string::npos) << out;
     EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
 }
