@@ -19,6 +19,13 @@ uint64_t splitmix64(uint64_t x) {
     return x ^ (x >> 31);
 }
 
+// Embree requires t_min <= t_max and finite origins and directions (ray.valid()); callers that
+// step along a segment can pass an empty interval, which is simply no hit.
+bool valid_ray(glm::vec3 o, glm::vec3 d, float t_min, float t_max) {
+    return t_min >= 0.0f && t_min <= t_max && std::isfinite(o.x) && std::isfinite(o.y) && std::isfinite(o.z) &&
+           std::isfinite(d.x) && std::isfinite(d.y) && std::isfinite(d.z) && glm::dot(d, d) > 0.0f;
+}
+
 RTCRayHit make_ray(glm::vec3 o, glm::vec3 d, float t_min, float t_max) {
     RTCRayHit rh{};
     rh.ray.org_x = o.x, rh.ray.org_y = o.y, rh.ray.org_z = o.z;
@@ -120,6 +127,7 @@ SurfaceHit SceneGeometry::surface_at(int object, uint32_t tri, float b1, float b
 }
 
 std::optional<SurfaceHit> SceneGeometry::intersect(glm::vec3 o, glm::vec3 dir, float t_min, float t_max) const {
+    if (!valid_ray(o, dir, t_min, t_max)) return std::nullopt;
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRayHit rh = make_ray(o, dir, t_min, t_max);
@@ -132,6 +140,7 @@ std::optional<SurfaceHit> SceneGeometry::intersect(glm::vec3 o, glm::vec3 dir, f
 
 std::optional<SurfaceHit> SceneGeometry::intersect_object(int object, glm::vec3 o, glm::vec3 dir, float t_min,
                                                           float t_max) const {
+    if (!valid_ray(o, dir, t_min, t_max)) return std::nullopt;
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRayHit rh = make_ray(o, dir, t_min, t_max);
@@ -143,6 +152,7 @@ std::optional<SurfaceHit> SceneGeometry::intersect_object(int object, glm::vec3 
 }
 
 bool SceneGeometry::occluded(glm::vec3 o, glm::vec3 dir, float t_min, float t_max) const {
+    if (!valid_ray(o, dir, t_min, t_max)) return false;
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRay r = make_ray(o, dir, t_min, t_max).ray;
