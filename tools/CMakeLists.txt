@@ -1,2 +1,3 @@
 add_subdirectory(sss-fit)
 add_subdirectory(make-assets)
+add_subdirectory(sss-bench)

@@ -25,7 +25,7 @@
 #include <backends/imgui_impl_vulkan.h>
 
 #include "apps/viewer/orbit.h"
-#include "apps/viewer/profile_reduce.h"
+#include "sss/profile_reduce.h"
 #include "gpu/check.h"
 #include "gpu/context.h"
 #include "gpu/resources.h"
@@ -474,7 +474,7 @@ void Viewer::rebuild_renderer() {
         m.roughness = e.roughness;
         m.pre_scatter_mix = e.pre_scatter_mix;
         m.profile_origin = c.origin;
-        if (c.profile) m.profile = viewer::reduce_gaussians(*c.profile, e.gaussians);
+        if (c.profile) m.profile = sss::reduce_gaussians(*c.profile, e.gaussians);
         else m.profile.reset();
     }
     try {

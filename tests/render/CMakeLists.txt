@@ -17,7 +17,7 @@ gtest_discover_tests(render_gpu_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60
 file(GLOB VIEWER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_viewer_*.cpp)
 if(TARGET skin-view)
   add_executable(viewer_tests ${VIEWER_TEST_SOURCES})
-  target_link_libraries(viewer_tests PRIVATE render viewer_core GTest::gtest_main)
+  target_link_libraries(viewer_tests PRIVATE render GTest::gtest_main)
   target_compile_definitions(viewer_tests PRIVATE
     SKIN_VIEW="$<TARGET_FILE:skin-view>"
     SKIN_CAPTURE="$<TARGET_FILE:skin-capture>"

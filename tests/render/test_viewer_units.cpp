@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "apps/viewer/orbit.h"
-#include "apps/viewer/profile_reduce.h"
+#include "sss/profile_reduce.h"
 
 namespace {
 
@@ -21,7 +21,7 @@ sss::DiffusionProfile six() {
 TEST(ViewerGaussians, ReductionKeepsTotalReflectanceAndOrder) {
     const auto full = six();
     for (int n = 1; n <= 6; ++n) {
-        const auto r = viewer::reduce_gaussians(full, n);
+        const auto r = sss::reduce_gaussians(full, n);
         ASSERT_EQ(int(r.gaussians.size()), n);
         for (int c = 0; c < 3; ++c) EXPECT_NEAR(r.weight_sum()[c], full.weight_sum()[c], 1e-12);
         for (size_t k = 1; k < r.gaussians.size(); ++k)
@@ -31,14 +31,14 @@ TEST(ViewerGaussians, ReductionKeepsTotalReflectanceAndOrder) {
         EXPECT_LE(r.gaussians.back().variance_mm2, full.gaussians.back().variance_mm2 + 1e-12);
         EXPECT_EQ(r.fit_error.has_value(), n == 6);
     }
-    EXPECT_EQ(viewer::reduce_gaussians(full, 99).gaussians.size(), 6u);
-    EXPECT_EQ(viewer::reduce_gaussians(full, 0).gaussians.size(), 1u);
+    EXPECT_EQ(sss::reduce_gaussians(full, 99).gaussians.size(), 6u);
+    EXPECT_EQ(sss::reduce_gaussians(full, 0).gaussians.size(), 1u);
 }
 
 TEST(ViewerGaussians, MergeKeepsTheGreySecondMoment) {
     sss::DiffusionProfile p;
     p.gaussians = {{1.0, {0.2, 0.2, 0.2}}, {1.5, {0.6, 0.6, 0.6}}, {40.0, {0.1, 0.1, 0.1}}};
-    const auto r = viewer::reduce_gaussians(p, 2);  // 1.0 and 1.5 are closest in ratio
+    const auto r = sss::reduce_gaussians(p, 2);  // 1.0 and 1.5 are closest in ratio
     ASSERT_EQ(r.gaussians.size(), 2u);
     EXPECT_NEAR(r.gaussians[0].variance_mm2, (0.2 * 1.0 + 0.6 * 1.5) / 0.8, 1e-12);
     EXPECT_NEAR(r.gaussians[0].weights[0], 0.8, 1e-12);

@@ -1,16 +1,16 @@
-#include "apps/viewer/profile_reduce.h"
+#include "sss/profile_reduce.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-namespace viewer {
+namespace sss {
 
-sss::DiffusionProfile reduce_gaussians(const sss::DiffusionProfile& profile, int count) {
-    sss::DiffusionProfile out = profile;
+DiffusionProfile reduce_gaussians(const DiffusionProfile& profile, int count) {
+    DiffusionProfile out = profile;
     auto& g = out.gaussians;
     count = std::max(count, 1);
-    auto mean_weight = [](const sss::GaussianTerm& t) { return (t.weights[0] + t.weights[1] + t.weights[2]) / 3.0; };
+    auto mean_weight = [](const GaussianTerm& t) { return (t.weights[0] + t.weights[1] + t.weights[2]) / 3.0; };
     while (int(g.size()) > count) {
         size_t best = 0;
         double best_ratio = std::numeric_limits<double>::infinity();
@@ -18,10 +18,10 @@ sss::DiffusionProfile reduce_gaussians(const sss::DiffusionProfile& profile, int
             const double ratio = g[k + 1].variance_mm2 / std::max(g[k].variance_mm2, 1e-30);
             if (ratio < best_ratio) best_ratio = ratio, best = k;
         }
-        const sss::GaussianTerm& a = g[best];
-        const sss::GaussianTerm& b = g[best + 1];
+        const GaussianTerm& a = g[best];
+        const GaussianTerm& b = g[best + 1];
         const double wa = mean_weight(a), wb = mean_weight(b);
-        sss::GaussianTerm m;
+        GaussianTerm m;
         // Weights of a fitted profile are positive; fall back to the plain mean if both are ~0.
         m.variance_mm2 = wa + wb > 1e-12 ? (wa * a.variance_mm2 + wb * b.variance_mm2) / (wa + wb)
                                          : 0.5 * (a.variance_mm2 + b.variance_mm2);
@@ -34,4 +34,4 @@ sss::DiffusionProfile reduce_gaussians(const sss::DiffusionProfile& profile, int
     return out;
 }
 
-}  // namespace viewer
+}  // namespace sss

@@ -1,0 +1,168 @@
+// sss-bench --quick as a test: the reduced sweep on the slab edge, the sphere and the bust, on
+// lavapipe with the validation layers on (any message exits 2). Checks that results.csv has every
+// expected row and no other, that every error is finite, that results.json agrees, that the
+// heat maps and the Pareto plot exist, and one physical ordering: texture-space diffusion with
+// the whole profile is closer to the brute-force integral than local diffuse is. Bad input: a
+// one-line error and exit 1.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "../render/process.h"
+
+namespace fs = std::filesystem;
+using skin_test::run_command;
+
+namespace {
+
+using CsvRow = std::map<std::string, std::string>;
+
+std::vector<std::string> split_csv_line(const std::string& line) {
+    std::vector<std::string> out{""};
+    bool quoted = false;
+    for (size_t i = 0; i < line.size(); ++i) {
+        const char c = line[i];
+        if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"') out.back() += '"', ++i;
+        else if (c == '"') quoted = !quoted;
+        else if (c == ',' && !quoted) out.emplace_back();
+        else out.back() += c;
+    }
+    return out;
+}
+
+std::vector<CsvRow> read_csv(const fs::path& path) {
+    std::ifstream in(path);
+    std::string line;
+    std::getline(in, line);
+    const auto header = split_csv_line(line);
+    std::vector<CsvRow> rows;
+    while (std::getline(in, line)) {
+        const auto f = split_csv_line(line);
+        EXPECT_EQ(f.size(), header.size()) << line;
+        CsvRow r;
+        for (size_t i = 0; i < header.size() && i < f.size(); ++i) r[header[i]] = f[i];
+        rows.push_back(r);
+    }
+    return rows;
+}
+
+std::string key(const std::string& scene, const std::string& method, const std::string& setting, const std::string& against) {
+    return scene + " | " + method + " | " + setting + " | " + against;
+}
+
+// The quick sweep, written out: GPU texture-space at K in {6, 1} x irradiance {plan, 256}, the
+// 2 % level budget, stretch correction off, local diffuse; hierarchical at eps 0.05. The slab's
+// marble profile names its medium, so it also has brute against photon tracing and the dipole
+// profile against brute and photon; the sphere's and bust's published GPU Gems 3 Gaussians have
+// none (those are skipped with the reason).
+std::set<std::string> expected_rows() {
+    std::set<std::string> s;
+    for (const std::string scene : {"slab-edge", "sphere", "bust"}) {
+        for (const std::string k : {"6", "1"})
+            for (const std::string irr : {"plan", "256"})
+                s.insert(key(scene, "texture", "K=" + k + " irr=" + irr + " budget=0.5% stretch=on", "brute"));
+        s.insert(key(scene, "texture", "K=6 irr=plan budget=2% stretch=on", "brute"));
+        s.insert(key(scene, "texture", "K=6 irr=plan budget=0.5% stretch=off", "brute"));
+        s.insert(key(scene, "off", "-", "brute"));
+        s.insert(key(scene, "hierarchical", "eps=0.05", "brute"));
+    }
+    s.insert(key("slab-edge", "brute", "profile=gaussians", "photon"));
+    s.insert(key("slab-edge", "brute", "profile=dipole", "brute"));
+    s.insert(key("slab-edge", "brute", "profile=dipole", "photon"));
+    return s;
+}
+
+}  // namespace
+
+TEST(BenchQuick, EveryRowPresentAndFinite) {
+    const fs::path dir = fs::path(SKIN_TEST_OUTPUT) / "bench-quick";
+    fs::remove_all(dir);
+    const auto r = run_command(std::string(SSS_BENCH) + " --quick --validation --no-cache --out " + dir.string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(r.output.find("Validation"), std::string::npos) << r.output;
+
+    const auto rows = read_csv(dir / "results.csv");
+    std::set<std::string> got;
+    std::map<std::string, CsvRow> by_key;
+    for (const auto& row : rows) {
+        const auto k = key(row.at("scene"), row.at("method"), row.at("setting"), row.at("against"));
+        EXPECT_TRUE(got.insert(k).second) << "duplicate row " << k;
+        by_key[k] = row;
+        for (const char* col : {"ms", "rel_rms", "p95", "max", "rel_rms_r", "rel_rms_g", "rel_rms_b", "p95_r", "p95_g",
+                                "p95_b", "max_r", "max_g", "max_b"}) {
+            ASSERT_FALSE(row.at(col).empty()) << k << ": " << col << " is empty";
+            const double v = std::stod(row.at(col));
+            EXPECT_TRUE(std::isfinite(v) && v >= 0) << k << ": " << col << " = " << row.at(col);
+        }
+        // 160x90 frames: the slab fills the view, the sphere and the bust cover a few thousand pixels.
+        EXPECT_GT(std::stoi(row.at("pixels")), 1000) << k;
+        if (row.at("device") != "cpu") {
+            EXPECT_FALSE(row.at("ms_final").empty()) << k;
+            EXPECT_TRUE(fs::exists(dir / row.at("heatmap"))) << k << ": " << row.at("heatmap");
+        }
+        if (row.at("method") == "texture") {
+            EXPECT_FALSE(row.at("exit_rel_rms").empty()) << k;
+        }
+    }
+    const auto want = expected_rows();
+    for (const auto& k : want) EXPECT_TRUE(got.count(k)) << "missing row: " << k;
+    for (const auto& k : got) EXPECT_TRUE(want.count(k)) << "unexpected row: " << k;
+
+    // Diffusion with the whole profile is closer to the integral than no diffusion at all.
+    for (const std::string scene : {"slab-edge", "sphere", "bust"}) {
+        const auto tex = by_key.find(key(scene, "texture", "K=6 irr=plan budget=0.5% stretch=on", "brute"));
+        const auto off = by_key.find(key(scene, "off", "-", "brute"));
+        if (tex == by_key.end() || off == by_key.end()) continue;
+        EXPECT_LT(std::stod(tex->second.at("rel_rms")), std::stod(off->second.at("rel_rms"))) << scene;
+    }
+
+    std::ifstream jf(dir / "results.json");
+    const auto j = nlohmann::json::parse(jf);
+    EXPECT_EQ(j["rows"].size(), rows.size());
+    EXPECT_TRUE(j["quick"].get<bool>());
+    EXPECT_EQ(j["width"].get<int>(), 160);
+    EXPECT_EQ(j["cheapest"].size(), 9u);  // 3 scenes x 3 budgets
+    std::set<std::string> skipped;
+    for (const auto& s : j["skipped"]) {
+        EXPECT_FALSE(s["reason"].get<std::string>().empty());
+        skipped.insert(s["scene"].get<std::string>() + " " + s["method"].get<std::string>());
+    }
+    EXPECT_TRUE(skipped.count("sphere photon") && skipped.count("bust photon")) << j["skipped"].dump();
+    EXPECT_TRUE(fs::exists(dir / "pareto.png"));
+}
+
+namespace {
+
+void expect_error(const std::string& args, const std::string& needle) {
+    const auto r = run_command(std::string(SSS_BENCH) + " --no-cache --no-plot --out " +
+                               (fs::path(SKIN_TEST_OUTPUT) / "bench-bad").string() + " " + args);
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    std::string text = r.output;
+    while (!text.empty() && text.back() == '\n') text.pop_back();
+    EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 0) << "expected one line, got:\n" << r.output;
+    EXPECT_EQ(text.rfind("sss-bench: error: ", 0), 0u) << r.output;
+    EXPECT_NE(text.find(needle), std::string::npos) << "expected '" << needle << "' in: " << r.output;
+}
+
+}  // namespace
+
+TEST(BenchBadInput, MissingSceneFile) { expect_error("/nonexistent/nope.json", "nope.json"); }
+TEST(BenchBadInput, MalformedSceneFile) {
+    const fs::path f = fs::path(SKIN_TEST_OUTPUT) / "bench-bad-scene.json";
+    fs::create_directories(f.parent_path());
+    std::ofstream(f) << "{\"schema\": \"skin-scene/1\", \"objects\": [";
+    expect_error(f.string(), "bench-bad-scene.json");
+}
+TEST(BenchBadInput, BadSize) { expect_error("--size 12xq", "--size"); }
+TEST(BenchBadInput, ZeroFrames) { expect_error("--frames 0", "--frames"); }
+TEST(BenchBadInput, UnknownMethod) { expect_error("--methods texture,screen-space", "screen-space"); }
+TEST(BenchBadInput, UnknownScene) { expect_error("--scenes bust,teapot", "teapot"); }
+TEST(BenchBadInput, BadEpsilon) { expect_error("--epsilons 0.05,-1", "--epsilons"); }
+TEST(BenchBadInput, BadGuard) { expect_error("--guard nan", "--guard"); }
