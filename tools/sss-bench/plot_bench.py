@@ -16,6 +16,17 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter  # noqa: E402
+
+
+def log_axes(ax):
+    """Log-log axes labelled with plain numbers at 1, 2 and 5 of each decade."""
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    for axis in (ax.xaxis, ax.yaxis):
+        axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+        axis.set_major_formatter(FuncFormatter(lambda v, _: "%g" % v))
+        axis.set_minor_formatter(NullFormatter())
 
 
 def pareto(points):
@@ -74,8 +85,7 @@ def main():
                 ax_gpu.annotate(p[2], (p[0], p[1]), fontsize=6, xytext=(3, 3), textcoords="offset points")
         for budget in (0.01, 0.02, 0.05):
             ax_gpu.axhline(budget, color="0.6", lw=0.6, ls=":")
-        ax_gpu.set_xscale("log")
-        ax_gpu.set_yscale("log")
+        log_axes(ax_gpu)
         ax_gpu.set_xlabel("GPU ms per frame (%s)" % (res.get("device") or "?"))
         ax_gpu.set_ylabel("relative RMS vs brute (worst channel)")
         ax_gpu.set_title("%s: GPU settings, %dx%d" % (sc, res["width"], res["height"]))
@@ -96,8 +106,7 @@ def main():
             ax_cpu.plot([p[0] for p in pts], [p[1] for p in pts], "o-", color=colours[k % len(colours)], ms=4, label=g)
             for p in pts:
                 ax_cpu.annotate(p[2], (p[0], p[1]), fontsize=6, xytext=(3, 3), textcoords="offset points")
-        ax_cpu.set_xscale("log")
-        ax_cpu.set_yscale("log")
+        log_axes(ax_cpu)
         ax_cpu.set_xlabel("CPU ms per reference frame")
         ax_cpu.set_ylabel("relative RMS (worst channel)")
         ax_cpu.set_title("%s: CPU references against each other" % sc)
