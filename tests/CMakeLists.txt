@@ -4,3 +4,4 @@ add_subdirectory(sss)
 add_subdirectory(scene)
 add_subdirectory(bench)    # sss-bench: metrics, cache, sweep table, the quick sweep
 add_subdirectory(render)
+add_subdirectory(reference)
