@@ -59,10 +59,10 @@ std::string key(const std::string& scene, const std::string& method, const std::
 
 // The quick sweep, written out: GPU texture-space at K in {6, 1} x irradiance {plan, 256}, the
 // 2 % level budget, stretch correction off, local diffuse; hierarchical at eps 0.05. The slab's
-// marble profile names its medium, so it also has brute against photon tracing and the dipole
-// profile against brute and photon; the sphere's and bust's published GPU Gems 3 Gaussians have
-// none (those are skipped with the reason).
-std::set<std::string> expected_rows() {
+// marble and the bust's skin1 profiles name their medium, so both have the dipole profile against
+// brute, and, where photon tracing ran, brute and dipole against photon; the sphere's published
+// GPU Gems 3 Gaussians have none (skipped, with the reason).
+std::set<std::string> expected_rows(const std::set<std::string>& photon_scenes) {
     std::set<std::string> s;
     for (const std::string scene : {"slab-edge", "sphere", "bust"}) {
         for (const std::string k : {"6", "1"})
@@ -72,10 +72,12 @@ std::set<std::string> expected_rows() {
         s.insert(key(scene, "texture", "K=6 irr=plan budget=0.5% stretch=off", "brute"));
         s.insert(key(scene, "off", "-", "brute"));
         s.insert(key(scene, "hierarchical", "eps=0.05", "brute"));
+        if (scene != "sphere") s.insert(key(scene, "brute", "profile=dipole", "brute"));
+        if (photon_scenes.count(scene)) {
+            s.insert(key(scene, "brute", "profile=gaussians", "photon"));
+            s.insert(key(scene, "brute", "profile=dipole", "photon"));
+        }
     }
-    s.insert(key("slab-edge", "brute", "profile=gaussians", "photon"));
-    s.insert(key("slab-edge", "brute", "profile=dipole", "brute"));
-    s.insert(key("slab-edge", "brute", "profile=dipole", "photon"));
     return s;
 }
 
@@ -96,7 +98,7 @@ TEST(BenchQuick, EveryRowPresentAndFinite) {
         EXPECT_TRUE(got.insert(k).second) << "duplicate row " << k;
         by_key[k] = row;
         for (const char* col : {"ms", "rel_rms", "p95", "max", "rel_rms_r", "rel_rms_g", "rel_rms_b", "p95_r", "p95_g",
-                                "p95_b", "max_r", "max_g", "max_b"}) {
+                                "p95_b", "max_r", "max_g", "max_b", "mean_ratio_r", "mean_ratio_g", "mean_ratio_b"}) {
             ASSERT_FALSE(row.at(col).empty()) << k << ": " << col << " is empty";
             const double v = std::stod(row.at(col));
             EXPECT_TRUE(std::isfinite(v) && v >= 0) << k << ": " << col << " = " << row.at(col);
@@ -111,7 +113,25 @@ TEST(BenchQuick, EveryRowPresentAndFinite) {
             EXPECT_FALSE(row.at("exit_rel_rms").empty()) << k;
         }
     }
-    const auto want = expected_rows();
+    std::ifstream jf(dir / "results.json");
+    const auto j = nlohmann::json::parse(jf);
+    // Photon tracing runs where the profile names a medium and the mesh is closed; every skip says why.
+    // Until the photon method is on main it answers "not built yet" for every scene.
+    std::set<std::string> photon_scenes{"slab-edge", "sphere", "bust"};
+    for (const auto& sk : j["skipped"]) {
+        const auto reason = sk["reason"].get<std::string>();
+        EXPECT_FALSE(reason.empty());
+        if (sk["method"] != "photon") continue;
+        photon_scenes.erase(sk["scene"].get<std::string>());
+        if (sk["scene"] == "slab-edge") {
+            EXPECT_NE(reason.find("not built yet"), std::string::npos) << reason;
+        }
+        if (sk["scene"] == "sphere" && reason.find("not built yet") == std::string::npos) {
+            EXPECT_NE(reason.find("medium"), std::string::npos) << reason;
+        }
+    }
+    EXPECT_FALSE(photon_scenes.count("sphere")) << "the GPU Gems 3 profile names no medium";
+    const auto want = expected_rows(photon_scenes);
     for (const auto& k : want) EXPECT_TRUE(got.count(k)) << "missing row: " << k;
     for (const auto& k : got) EXPECT_TRUE(want.count(k)) << "unexpected row: " << k;
 
@@ -123,18 +143,10 @@ TEST(BenchQuick, EveryRowPresentAndFinite) {
         EXPECT_LT(std::stod(tex->second.at("rel_rms")), std::stod(off->second.at("rel_rms"))) << scene;
     }
 
-    std::ifstream jf(dir / "results.json");
-    const auto j = nlohmann::json::parse(jf);
     EXPECT_EQ(j["rows"].size(), rows.size());
     EXPECT_TRUE(j["quick"].get<bool>());
     EXPECT_EQ(j["width"].get<int>(), 160);
     EXPECT_EQ(j["cheapest"].size(), 9u);  // 3 scenes x 3 budgets
-    std::set<std::string> skipped;
-    for (const auto& s : j["skipped"]) {
-        EXPECT_FALSE(s["reason"].get<std::string>().empty());
-        skipped.insert(s["scene"].get<std::string>() + " " + s["method"].get<std::string>());
-    }
-    EXPECT_TRUE(skipped.count("sphere photon") && skipped.count("bust photon")) << j["skipped"].dump();
     EXPECT_TRUE(fs::exists(dir / "pareto.png"));
 }
 
@@ -165,4 +177,3 @@ TEST(BenchBadInput, ZeroFrames) { expect_error("--frames 0", "--frames"); }
 TEST(BenchBadInput, UnknownMethod) { expect_error("--methods texture,screen-space", "screen-space"); }
 TEST(BenchBadInput, UnknownScene) { expect_error("--scenes bust,teapot", "teapot"); }
 TEST(BenchBadInput, BadEpsilon) { expect_error("--epsilons 0.05,-1", "--epsilons"); }
-TEST(BenchBadInput, BadGuard) { expect_error("--guard nan", "--guard"); }

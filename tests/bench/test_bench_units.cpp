@@ -31,7 +31,9 @@ bench::PixelMask all_pixels(int w, int h) {
 
 }  // namespace
 
-// test = (1 + a) ref on every pixel: every per-pixel error is a, so RMS = p95 = max = a.
+// The figures sss-bench reports come from reference::compare_images; its heat maps from
+// bench::error_image, which must be the same per-pixel error. test = (1 + a_c) ref on every pixel:
+// every error is a_c, so RMS = p95 = max = a_c, and the heat map shows the worst channel's a.
 TEST(BenchMetrics, UniformRelativeErrorIsExact) {
     auto ref = image(20, 10, 0.0f), test = image(20, 10, 0.0f);
     for (size_t p = 0; p < 200; ++p)
@@ -39,34 +41,22 @@ TEST(BenchMetrics, UniformRelativeErrorIsExact) {
             ref.rgba[p * 4 + c] = 0.5f + 0.01f * float(p % 17) + 0.1f * float(c);
             test.rgba[p * 4 + c] = ref.rgba[p * 4 + c] * (1.0f + 0.02f * float(c + 1));
         }
-    const auto e = bench::compare_images(test, ref, all_pixels(20, 10), 0.1);
+    const auto m = all_pixels(20, 10);
+    const auto e = reference::compare_images(test, ref, m.compare);
     for (int c = 0; c < 3; ++c) {
-        EXPECT_NEAR(e.channel[c].rel_rms, 0.02 * (c + 1), 1e-6);
+        EXPECT_NEAR(e.channel[c].relative_rms, 0.02 * (c + 1), 1e-6);
         EXPECT_NEAR(e.channel[c].p95, 0.02 * (c + 1), 1e-6);
         EXPECT_NEAR(e.channel[c].max, 0.02 * (c + 1), 1e-6);
     }
-    EXPECT_NEAR(e.rel_rms(), 0.06, 1e-6);  // the worst channel
-    EXPECT_EQ(e.pixels, 200u);
+    const auto img = bench::error_image(test, ref, m);
+    for (float v : img.error) EXPECT_NEAR(v, 0.06, 1e-6);
+    EXPECT_TRUE(bench::finite(e));
 }
 
-// Errors 0 on 90 pixels and 0.1 on 10 of 100: RMS = sqrt(10 * 0.01 / 100) = 0.0316, the nearest-rank
-// 95th percentile is 0.1 (rank 95 > 90), max 0.1; with 4 wrong pixels the p95 is 0.
-TEST(BenchMetrics, PercentileAndRms) {
-    for (int wrong : {10, 4}) {
-        auto ref = image(10, 10, 1.0f), test = image(10, 10, 1.0f);
-        for (int p = 0; p < wrong; ++p)
-            for (int c = 0; c < 3; ++c) test.rgba[size_t(p) * 4 + c] = 1.1f;
-        const auto e = bench::compare_images(test, ref, all_pixels(10, 10), 0.1);
-        EXPECT_NEAR(e.channel[0].rel_rms, std::sqrt(wrong * 0.01 / 100), 1e-6);
-        EXPECT_NEAR(e.channel[0].p95, wrong > 5 ? 0.1 : 0.0, 1e-6);
-        EXPECT_NEAR(e.channel[0].max, 0.1, 1e-6);
-    }
-}
-
-// A reference pixel at 0 (mean 1 over 2 pixels: 2 and 0): the guard measures it against
-// g * mean = 0.1, so an absolute error of 0.01 there is 10 %, not infinite. Masked-out pixels
-// do not count, even when they hold NaN.
-TEST(BenchMetrics, GuardAndMask) {
+// A reference pixel at 0 beside one at 2 (mean 1): both measure against the guard, 5 % of the mean,
+// so an absolute error of 0.01 on the dark pixel is 20 %, in the figures and in the heat map alike.
+// Masked-out pixels do not count, even when they hold NaN; a NaN that is counted shows.
+TEST(BenchMetrics, GuardAndMaskAgreeWithTheLibrary) {
     auto ref = image(3, 1, 0.0f), test = image(3, 1, 0.0f);
     for (int c = 0; c < 3; ++c) {
         ref.rgba[c] = 2.0f, test.rgba[c] = 2.0f;
@@ -75,17 +65,17 @@ TEST(BenchMetrics, GuardAndMask) {
     }
     bench::PixelMask m = all_pixels(3, 1);
     m.compare[2] = false;
-    bench::ErrorImage img;
-    const auto e = bench::compare_images(test, ref, m, 0.1, &img);
-    EXPECT_TRUE(e.finite());
-    EXPECT_NEAR(e.channel[1].max, 0.01 / 0.1, 1e-6);
-    EXPECT_NEAR(e.channel[1].rel_rms, std::sqrt(0.5 * 0.1 * 0.1), 1e-6);
+    const auto e = reference::compare_images(test, ref, m.compare);
+    const auto img = bench::error_image(test, ref, m);
+    EXPECT_TRUE(bench::finite(e));
+    EXPECT_NEAR(e.channel[1].max, 0.01 / 0.05, 1e-6);
+    EXPECT_NEAR(img.error[1], e.channel[1].max, 1e-6);
+    EXPECT_FLOAT_EQ(img.error[0], 0.0f);
     EXPECT_FLOAT_EQ(img.error[2], bench::ErrorImage::kExcluded);
-    // A NaN in a compared pixel is reported, not hidden.
     m.compare[2] = true;
-    EXPECT_FALSE(bench::compare_images(test, ref, m, 0.1).finite());
-    // Different sizes are refused.
-    EXPECT_THROW(bench::compare_images(image(2, 1, 1), ref, m, 0.1), std::runtime_error);
+    EXPECT_FALSE(bench::finite(reference::compare_images(test, ref, m.compare)));
+    EXPECT_TRUE(std::isnan(bench::error_image(test, ref, m).error[2]));
+    EXPECT_THROW(bench::error_image(image(2, 1, 1), ref, m), std::runtime_error);
 }
 
 // The colour bar maps x linearly to log10 e in [-4, -1]: a pixel with 10^-2.5 error has the colour

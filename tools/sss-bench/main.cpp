@@ -119,9 +119,9 @@ struct Row {
     std::vector<std::pair<std::string, double>> passes;  // GPU: median ms per pass, plan order
     uint32_t irradiance_size = 0;
     int levels = -1;
-    bench::ErrorStats diffuse;
-    std::optional<bench::ErrorStats> exitance;
-    double reference_rel_stderr = kNaN;            // photon reference: mean relative standard error
+    reference::ImageError diffuse;
+    std::optional<reference::ImageError> exitance;
+    double reference_rel_stderr = kNaN;            // the reference's own mean relative standard error
     std::string heatmap;
     bool cached = false;
 };
@@ -166,15 +166,24 @@ std::string csv_field(const std::string& s) {
     return o + "\"";
 }
 
-json stats_json(const bench::ErrorStats& e) {
+// The scalar figures are the worst channel.
+double worst(const reference::ImageError& e, double reference::ChannelError::*field) {
+    return std::max({e.channel[0].*field, e.channel[1].*field, e.channel[2].*field});
+}
+double rel_rms(const reference::ImageError& e) { return worst(e, &reference::ChannelError::relative_rms); }
+double p95(const reference::ImageError& e) { return worst(e, &reference::ChannelError::p95); }
+double max_error(const reference::ImageError& e) { return worst(e, &reference::ChannelError::max); }
+
+json stats_json(const reference::ImageError& e) {
     json j;
     j["pixels"] = e.pixels;
-    j["rel_rms"] = e.rel_rms(), j["p95"] = e.p95(), j["max"] = e.max();
-    for (const char* k : {"rel_rms", "p95", "max"}) j[std::string(k) + "_rgb"] = json::array();
+    j["rel_rms"] = rel_rms(e), j["p95"] = p95(e), j["max"] = max_error(e);
+    for (const char* k : {"rel_rms", "p95", "max", "mean_ratio"}) j[std::string(k) + "_rgb"] = json::array();
     for (const auto& c : e.channel) {
-        j["rel_rms_rgb"].push_back(c.rel_rms);
+        j["rel_rms_rgb"].push_back(c.relative_rms);
         j["p95_rgb"].push_back(c.p95);
         j["max_rgb"].push_back(c.max);
+        j["mean_ratio_rgb"].push_back(c.mean_ratio);
     }
     return j;
 }
@@ -201,7 +210,7 @@ void write_csv(const fs::path& path, const std::vector<Row>& rows) {
     out << "scene,method,setting,against,device,ms";
     for (const auto& g : kPassGroups) out << ",ms_" << g;
     out << ",irradiance_size,levels,pixels,rel_rms,p95,max";
-    for (const char* k : {"rel_rms", "p95", "max"})
+    for (const char* k : {"rel_rms", "p95", "max", "mean_ratio"})
         for (const char* c : {"r", "g", "b"}) out << "," << k << "_" << c;
     out << ",exit_rel_rms,exit_p95,exit_max,reference_rel_stderr,heatmap\n";
     for (const auto& r : rows) {
@@ -211,14 +220,14 @@ void write_csv(const fs::path& path, const std::vector<Row>& rows) {
         for (const auto& [n, ms] : r.passes) group[pass_group(n)] += ms;
         for (const auto& g : kPassGroups) out << "," << (r.passes.empty() ? "" : fmt(group[g]));
         out << "," << (r.irradiance_size ? std::to_string(r.irradiance_size) : "") << ","
-            << (r.levels >= 0 ? std::to_string(r.levels) : "") << "," << r.diffuse.pixels << "," << fmt(r.diffuse.rel_rms())
-            << "," << fmt(r.diffuse.p95()) << "," << fmt(r.diffuse.max());
-        for (int k = 0; k < 3; ++k)
+            << (r.levels >= 0 ? std::to_string(r.levels) : "") << "," << r.diffuse.pixels << "," << fmt(rel_rms(r.diffuse))
+            << "," << fmt(p95(r.diffuse)) << "," << fmt(max_error(r.diffuse));
+        for (int k = 0; k < 4; ++k)
             for (int c = 0; c < 3; ++c) {
                 const auto& ce = r.diffuse.channel[c];
-                out << "," << fmt(k == 0 ? ce.rel_rms : k == 1 ? ce.p95 : ce.max);
+                out << "," << fmt(k == 0 ? ce.relative_rms : k == 1 ? ce.p95 : k == 2 ? ce.max : ce.mean_ratio);
             }
-        if (r.exitance) out << "," << fmt(r.exitance->rel_rms()) << "," << fmt(r.exitance->p95()) << "," << fmt(r.exitance->max());
+        if (r.exitance) out << "," << fmt(rel_rms(*r.exitance)) << "," << fmt(p95(*r.exitance)) << "," << fmt(max_error(*r.exitance));
         else out << ",,,";
         out << "," << fmt(r.reference_rel_stderr) << "," << csv_field(r.heatmap) << "\n";
     }
@@ -298,7 +307,7 @@ struct Args {
     std::vector<double> epsilons;
     int frames = 5;
     uint64_t photons = 0;
-    double guard = 0.1;
+    int brute_samples = 0;
     bool quick = false, json_out = false, no_cache = false, validation = false, no_plot = false, no_heatmaps = false;
 };
 
@@ -326,7 +335,6 @@ public:
                 throw BenchError("--methods: unknown method '" + m + "' (known: " + known + ")");
             }
         }
-        if (!(a.guard >= 0 && a.guard <= 1)) throw BenchError("--guard: expected a fraction in [0, 1], got " + fmt(a.guard));
         for (double e : a.epsilons)
             if (!(e > 0 && e < 10)) throw BenchError("--epsilons: each must be in (0, 10), got " + fmt(e));
     }
@@ -343,10 +351,13 @@ public:
         o.method = method;
         o.seed = 1;
         if (args_.quick) {
+            o.brute_samples = 64;
+            o.near_samples = 64;
             o.max_surface_samples = 200'000;
             o.photons = 200'000;
         }
         if (args_.photons) o.photons = args_.photons;
+        if (args_.brute_samples) o.brute_samples = o.near_samples = args_.brute_samples;
         return o;
     }
 
@@ -355,6 +366,8 @@ public:
         status(name + ": " + what + " reference...");
         auto r = cache_.get(s, name, o);
         status(name + ": " + what + (r.from_cache ? " (from the cache)" : "") + " " + fmt(r.seconds, 4) + " s");
+        references_.push_back({{"scene", name}, {"what", what}, {"seconds", r.seconds}, {"cached", r.from_cache},
+                               {"stats", r.frame.stats}});
         return r;
     }
 
@@ -386,9 +399,8 @@ public:
                  const bench::PixelMask& mask) {
         Row r;
         r.scene = scene_name, r.method = method, r.setting = setting, r.against = against;
-        bench::ErrorImage img;
-        r.diffuse = bench::compare_images(test, ref, mask, args_.guard, &img);
-        heat_map(r, img);
+        r.diffuse = reference::compare_images(test, ref, mask.compare);
+        heat_map(r, bench::error_image(test, ref, mask));
         return r;
     }
 
@@ -406,6 +418,7 @@ public:
                 o.epsilon = eps;
                 const auto h = reference(s, name, o, "hierarchical eps=" + fmt(eps));
                 Row r = compared(name, "hierarchical", "eps=" + fmt(eps), "brute", h.frame.diffuse, brute.frame.diffuse, mask);
+                r.reference_rel_stderr = mean_relative_stderr(brute.frame, mask);
                 finish_reference_row(r, h);
             }
 
@@ -439,6 +452,7 @@ public:
             }
             const std::string setting = std::string("profile=") + model_name;
             Row r = compared(name, "brute", setting, "brute", m->frame.diffuse, brute.frame.diffuse, mask);
+            r.reference_rel_stderr = mean_relative_stderr(brute.frame, mask);
             finish_reference_row(r, *m);
             if (photon) {
                 Row rp = compared(name, "brute", setting, "photon", m->frame.diffuse, photon->frame.diffuse, mask);
@@ -487,6 +501,7 @@ public:
         if (gpu_methods.empty()) return;
         const auto settings = bench::gpu_settings(scope, gpu_methods);
 
+        const double ref_stderr = mean_relative_stderr(ref, mask);
         std::optional<ExitanceProbe> probe;
         scene::ImageRgba32f ref_exitance;
         // One renderer per profile reduction (the scene the renderer holds), settings in table order.
@@ -517,6 +532,7 @@ public:
                 }
                 const scene::ImageRgba32f hdr = renderer.read_hdr();
                 Row r = compared(name, st.method, st.label, "brute", hdr, ref.diffuse, mask);
+                r.reference_rel_stderr = ref_stderr;
                 r.device = context().device_name();
                 r.ms = median(frame_ms);
                 for (const auto& n : order) r.passes.push_back({n, median(pass_ms[n])});
@@ -535,8 +551,8 @@ public:
                         probe.emplace(s, width_, height_);
                         ref_exitance = probe->reference_exitance(ref);
                     }
-                    r.exitance = bench::compare_images(probe->gpu_exitance(renderer, width_, height_), ref_exitance, mask,
-                                                       args_.guard);
+                    r.exitance = reference::compare_images(probe->gpu_exitance(renderer, width_, height_), ref_exitance,
+                                                           mask.compare);
                 }
                 rows_.push_back(r);
             }
@@ -582,16 +598,16 @@ public:
                 const Row* best = nullptr;
                 const Row* closest = nullptr;
                 for (const auto& r : rows_) {
-                    if (r.scene != sc || r.device == "cpu" || r.against != "brute" || !r.diffuse.finite()) continue;
-                    if (!closest || r.diffuse.rel_rms() < closest->diffuse.rel_rms()) closest = &r;
-                    if (r.diffuse.rel_rms() <= budget && (!best || r.ms < best->ms)) best = &r;
+                    if (r.scene != sc || r.device == "cpu" || r.against != "brute" || !bench::finite(r.diffuse)) continue;
+                    if (!closest || rel_rms(r.diffuse) < rel_rms(closest->diffuse)) closest = &r;
+                    if (rel_rms(r.diffuse) <= budget && (!best || r.ms < best->ms)) best = &r;
                 }
                 json j{{"scene", sc}, {"budget", budget}};
                 if (best)
-                    j.update({{"method", best->method}, {"setting", best->setting}, {"ms", best->ms}, {"rel_rms", best->diffuse.rel_rms()}});
+                    j.update({{"method", best->method}, {"setting", best->setting}, {"ms", best->ms}, {"rel_rms", rel_rms(best->diffuse)}});
                 else if (closest)
                     j.update({{"method", nullptr}, {"closest", closest->method + " " + closest->setting},
-                              {"closest_rel_rms", closest->diffuse.rel_rms()}});
+                              {"closest_rel_rms", rel_rms(closest->diffuse)}});
                 out.push_back(j);
             }
         return out;
@@ -603,13 +619,13 @@ public:
         json j;
         j["device"] = ctx_ ? json(ctx_->device_name()) : json(nullptr);
         j["width"] = width_, j["height"] = height_, j["frames"] = args_.frames, j["quick"] = args_.quick;
-        j["guard_fraction"] = args_.guard;
         j["run_seconds"] = run_seconds_;
         j["rows"] = json::array();
         for (const auto& r : rows_) j["rows"].push_back(row_json(r));
         j["skipped"] = json::array();
         for (const auto& s : skipped_) j["skipped"].push_back({{"scene", s.scene}, {"method", s.method}, {"setting", s.setting}, {"reason", s.reason}});
         j["cheapest"] = cheapest();
+        j["references"] = references_;
         std::ofstream(out / "results.json") << j.dump(2) << "\n";
 
         if (!args_.no_plot) {
@@ -632,9 +648,8 @@ public:
                     "rel_rms", "p95", "max", "exit_rms");
         for (const auto& r : rows_)
             std::printf("%-10s %-12s %-38s %-7s %10.3f %7.3f%% %7.3f%% %7.2f%% %7s\n", r.scene.c_str(), r.method.c_str(),
-                        r.setting.c_str(), r.against.c_str(), r.ms, 100 * r.diffuse.rel_rms(), 100 * r.diffuse.p95(),
-                        100 * r.diffuse.max(),
-                        r.exitance ? (fmt(100 * r.exitance->rel_rms(), 3) + "%").c_str() : "-");
+                        r.setting.c_str(), r.against.c_str(), r.ms, 100 * rel_rms(r.diffuse), 100 * p95(r.diffuse),
+                        100 * max_error(r.diffuse), r.exitance ? (fmt(100 * rel_rms(*r.exitance), 3) + "%").c_str() : "-");
         for (const auto& s : skipped_)
             std::printf("skipped: %s %s %s: %s\n", s.scene.c_str(), s.method.c_str(), s.setting.c_str(), s.reason.c_str());
         std::printf("cheapest GPU setting within a relative-RMS budget (diffuse, against brute):\n");
@@ -660,6 +675,7 @@ private:
     std::unique_ptr<gpu::Context> ctx_;
     std::vector<Row> rows_;
     std::vector<Skip> skipped_;
+    json references_ = json::array();  // every reference frame used: time and the library's stats
     double run_seconds_ = 0;
 };
 
@@ -680,9 +696,8 @@ int main(int argc, char** argv) {
         ->delimiter(',');
     app.add_option("--epsilons", a.epsilons, "hierarchical tolerances (default 0.02,0.05,0.1,0.3; quick 0.05)")->delimiter(',');
     app.add_option("--photons", a.photons, "photons per light for the photon reference (default: the library's)");
-    app.add_option("--guard", a.guard, "pixels darker than this fraction of the object's mean are measured against it")
-        ->check(CLI::Range(0.0, 1.0))
-        ->capture_default_str();
+    app.add_option("--brute-samples", a.brute_samples, "probe samples per pixel of brute and of hierarchical's near part (default: the library's; quick 64)")
+        ->check(CLI::Range(1, 1 << 20));
     app.add_option("--cache", a.cache, "reference cache folder")->capture_default_str();
     app.add_flag("--no-cache", a.no_cache, "compute every reference afresh and store nothing");
     app.add_flag("--quick", a.quick, "reduced sweep: 160x90, 2 frames, a few settings, coarse references, no head scan");

@@ -10,80 +10,40 @@ namespace bench {
 
 size_t PixelMask::count() const { return size_t(std::count(compare.begin(), compare.end(), true)); }
 
-double ErrorStats::rel_rms() const {
-    return std::max({channel[0].rel_rms, channel[1].rel_rms, channel[2].rel_rms});
-}
-double ErrorStats::p95() const { return std::max({channel[0].p95, channel[1].p95, channel[2].p95}); }
-double ErrorStats::max() const { return std::max({channel[0].max, channel[1].max, channel[2].max}); }
-bool ErrorStats::finite() const {
-    for (const auto& c : channel)
-        if (!std::isfinite(c.rel_rms) || !std::isfinite(c.p95) || !std::isfinite(c.max)) return false;
-    return pixels > 0;
+bool finite(const reference::ImageError& e) {
+    for (const auto& c : e.channel)
+        if (!std::isfinite(c.relative_rms) || !std::isfinite(c.p95) || !std::isfinite(c.max)) return false;
+    return e.pixels > 0;
 }
 
-ErrorStats compare_images(const scene::ImageRgba32f& test, const scene::ImageRgba32f& ref, const PixelMask& mask,
-                          double guard_fraction, ErrorImage* image) {
-    if (test.width != ref.width || test.height != ref.height)
-        throw std::runtime_error("compare: image sizes differ (" + std::to_string(test.width) + "x" +
-                                 std::to_string(test.height) + " vs " + std::to_string(ref.width) + "x" +
-                                 std::to_string(ref.height) + ")");
+ErrorImage error_image(const scene::ImageRgba32f& test, const scene::ImageRgba32f& ref, const PixelMask& mask) {
     const size_t n = size_t(ref.width) * ref.height;
-    if (mask.compare.size() != n || mask.object.size() != n) throw std::runtime_error("compare: mask size differs from the image");
-    ErrorStats out;
-    out.pixels = mask.count();
-    if (out.pixels == 0) throw std::runtime_error("compare: no object pixel to compare");
-
-    // mean_c over the compared pixels: the guard's scale.
-    double mean[3] = {0, 0, 0};
+    if (test.width != ref.width || test.height != ref.height || mask.compare.size() != n || mask.object.size() != n)
+        throw std::runtime_error("error_image: images and mask differ in size");
+    // The guard: 5 % of the reference's mean over the compared pixels (reference::compare_images).
+    double guard[3] = {0, 0, 0};
+    const size_t count = mask.count();
     for (size_t p = 0; p < n; ++p)
         if (mask.compare[p])
-            for (int c = 0; c < 3; ++c) mean[c] += ref.rgba[p * 4 + c];
-    for (double& m : mean) m /= double(out.pixels);
-
-    if (image) {
-        image->width = ref.width;
-        image->height = ref.height;
-        image->error.assign(n, ErrorImage::kBackground);
-    }
-    std::vector<double> e[3];
-    for (auto& v : e) v.reserve(out.pixels);
+            for (int c = 0; c < 3; ++c) guard[c] += ref.rgba[p * 4 + c];
+    for (double& g : guard) g = std::max(0.05 * g / double(std::max<size_t>(count, 1)), 1e-30);
+    ErrorImage img;
+    img.width = ref.width, img.height = ref.height;
+    img.error.assign(n, ErrorImage::kBackground);
     for (size_t p = 0; p < n; ++p) {
         if (!mask.compare[p]) {
-            if (image && mask.object[p]) image->error[p] = ErrorImage::kExcluded;
+            if (mask.object[p]) img.error[p] = ErrorImage::kExcluded;
             continue;
         }
-        float worst = 0;
+        double worst = 0;
         for (int c = 0; c < 3; ++c) {
-            const double r = ref.rgba[p * 4 + c], t = test.rgba[p * 4 + c];
-            // A NaN in either frame stays NaN: the sweep reports it instead of hiding it.
-            const double d = std::abs(t - r) / std::max(r, guard_fraction * mean[c]);
-            e[c].push_back(d);
-            worst = std::isnan(d) || std::isnan(worst) ? std::numeric_limits<float>::quiet_NaN() : std::max(worst, float(d));
+            const double r = ref.rgba[p * 4 + c];
+            const double e = std::abs(double(test.rgba[p * 4 + c]) - r) / std::max(r, guard[c]);
+            worst = std::isnan(e) || std::isnan(worst) ? std::numeric_limits<double>::quiet_NaN() : std::max(worst, e);
         }
-        if (image) image->error[p] = worst;
+        img.error[p] = float(worst);
     }
-    for (int c = 0; c < 3; ++c) {
-        auto& v = e[c];
-        double sum2 = 0, mx = 0;
-        bool nan = false;
-        for (double d : v) {
-            if (std::isnan(d)) nan = true;
-            sum2 += d * d;
-            mx = std::max(mx, d);
-        }
-        ChannelError& ce = out.channel[c];
-        if (nan) {
-            ce.rel_rms = ce.p95 = ce.max = std::numeric_limits<double>::quiet_NaN();
-            continue;
-        }
-        ce.rel_rms = std::sqrt(sum2 / double(v.size()));
-        ce.max = mx;
-        // Nearest-rank 95th percentile: the smallest e with at least 95 % of the pixels at or below it.
-        const size_t rank = size_t(std::ceil(0.95 * double(v.size()))) - 1;
-        std::nth_element(v.begin(), v.begin() + long(rank), v.end());
-        ce.p95 = v[rank];
-    }
-    return out;
+    return img;
 }
 
 namespace {
