@@ -41,8 +41,10 @@ float fresnel(float eta, float cos_i) { return float(sss::fresnel_dielectric(eta
 }  // namespace
 
 Shading::Shading(const SceneGeometry& geometry) : geometry_(geometry) {
-    for (const auto& o : geometry.scene().objects)
+    for (const auto& o : geometry.scene().objects) {
         diffuse_fresnel_.push_back(float(sss::diffuse_fresnel_reflectance_exact(o.material.eta)));
+        exit_source_.push_back(sss::exit_source(o.material.profile, o.material.eta));
+    }
 }
 
 SurfaceMaterial Shading::material_at(const SurfaceHit& hit) const {
@@ -67,6 +69,18 @@ SurfaceMaterial Shading::material_at(const SurfaceHit& hit) const {
     return m;
 }
 
+float spot_falloff(const scene::Light& light, glm::vec3 from_light) {
+    if (light.type != scene::LightType::Spot) return 1.0f;
+    const float c = glm::dot(from_light, glm::normalize(light.direction));
+    const float c_outer = std::cos(glm::radians(light.outer_cone_deg));
+    const float c_inner = std::cos(glm::radians(light.inner_cone_deg));
+    if (c_inner > c_outer) {
+        const float t = std::clamp((c - c_outer) / (c_inner - c_outer), 0.0f, 1.0f);
+        return t * t * (3.0f - 2.0f * t);  // GLSL smoothstep
+    }
+    return c >= c_outer ? 1.0f : 0.0f;
+}
+
 glm::vec3 Shading::light_irradiance(int li, const SurfaceHit& hit, glm::vec3& L) const {
     const scene::Light& light = geometry_.scene().lights[li];
     glm::vec3 E = light.color * light.intensity;
@@ -80,17 +94,7 @@ glm::vec3 Shading::light_irradiance(int li, const SurfaceHit& hit, glm::vec3& L)
         L = d / dist;
         E /= dist2;
         t_max = dist;
-        if (light.type == scene::LightType::Spot) {
-            const float c = glm::dot(-L, glm::normalize(light.direction));
-            const float c_outer = std::cos(glm::radians(light.outer_cone_deg));
-            const float c_inner = std::cos(glm::radians(light.inner_cone_deg));
-            if (c_inner > c_outer) {
-                const float t = std::clamp((c - c_outer) / (c_inner - c_outer), 0.0f, 1.0f);
-                E *= t * t * (3.0f - 2.0f * t);  // GLSL smoothstep
-            } else {
-                E *= c >= c_outer ? 1.0f : 0.0f;
-            }
-        }
+        E *= spot_falloff(light, -L);
     }
     // A light the scene marks as casting no shadows is unshadowed by definition (the GPU gives it
     // no shadow map); every other light gets exact visibility instead of a shadow map.
@@ -123,10 +127,12 @@ glm::vec3 Shading::entering_irradiance(const SurfaceHit& hit) const {
 }
 
 glm::vec3 Shading::diffuse_radiance(glm::vec3 M, const SurfaceHit& hit, const SurfaceMaterial& m, glm::vec3 V) const {
-    const float eta = geometry_.scene().objects[hit.object].material.eta;
-    const float s = m.specular_scale;
     const float cos_o = glm::dot(m.shading_normal, V);
-    return m.post_albedo * M * (1.0f - s * fresnel(eta, cos_o)) / (kPi * (1.0f - s * diffuse_fresnel_[hit.object]));
+    const float s = m.specular_scale;
+    glm::vec3 f;
+    for (int c = 0; c < 3; ++c)
+        f[c] = std::max(float(sss::exit_radiance_factor(exit_source_[hit.object], c, std::clamp(cos_o, 0.0f, 1.0f))), 0.0f);
+    return m.post_albedo * M * ((1.0f - s) / kPi + s * f);
 }
 
 glm::vec3 Shading::specular_radiance(const SurfaceHit& hit, const SurfaceMaterial& m, glm::vec3 V) const {
