@@ -60,8 +60,8 @@ std::string key(const std::string& scene, const std::string& method, const std::
 // The quick sweep, written out: GPU texture-space at K in {6, 1} x irradiance {plan, 256}, the
 // 2 % level budget, stretch correction off, local diffuse; hierarchical at eps 0.05. The slab's
 // marble and the bust's skin1 profiles name their medium, so both have the dipole profile against
-// brute, and, where photon tracing ran, brute and dipole against photon; the sphere's published
-// GPU Gems 3 Gaussians have none (skipped, with the reason).
+// brute, and, where photon tracing ran (the slab), brute and dipole against photon; the sphere's
+// published GPU Gems 3 Gaussians have none (skipped, with the reason).
 std::set<std::string> expected_rows(const std::set<std::string>& photon_scenes) {
     std::set<std::string> s;
     for (const std::string scene : {"slab-edge", "sphere", "bust"}) {
@@ -115,22 +115,14 @@ TEST(BenchQuick, EveryRowPresentAndFinite) {
     }
     std::ifstream jf(dir / "results.json");
     const auto j = nlohmann::json::parse(jf);
-    // Photon tracing runs where the profile names a medium and the mesh is closed; every skip says why.
-    // Until the photon method is on main it answers "not built yet" for every scene.
+    // Photon tracing: the quick sweep runs it on the slab (marble names its medium, the block is
+    // closed); the sphere (no medium) and the bust are skipped, each with its reason.
     std::set<std::string> photon_scenes{"slab-edge", "sphere", "bust"};
     for (const auto& sk : j["skipped"]) {
-        const auto reason = sk["reason"].get<std::string>();
-        EXPECT_FALSE(reason.empty());
-        if (sk["method"] != "photon") continue;
-        photon_scenes.erase(sk["scene"].get<std::string>());
-        if (sk["scene"] == "slab-edge") {
-            EXPECT_NE(reason.find("not built yet"), std::string::npos) << reason;
-        }
-        if (sk["scene"] == "sphere" && reason.find("not built yet") == std::string::npos) {
-            EXPECT_NE(reason.find("medium"), std::string::npos) << reason;
-        }
+        EXPECT_FALSE(sk["reason"].get<std::string>().empty());
+        if (sk["method"] == "photon") photon_scenes.erase(sk["scene"].get<std::string>());
     }
-    EXPECT_FALSE(photon_scenes.count("sphere")) << "the GPU Gems 3 profile names no medium";
+    EXPECT_EQ(photon_scenes, std::set<std::string>{"slab-edge"}) << j["skipped"].dump();
     const auto want = expected_rows(photon_scenes);
     for (const auto& k : want) EXPECT_TRUE(got.count(k)) << "missing row: " << k;
     for (const auto& k : got) EXPECT_TRUE(want.count(k)) << "unexpected row: " << k;

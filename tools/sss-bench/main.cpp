@@ -424,7 +424,11 @@ public:
 
         // Photon tracing: the exact transport the profile approximates, where the profile names a medium.
         std::optional<bench::TimedReference> photon;
-        if (wants("photon")) {
+        if (wants("photon") && args_.quick && name != "slab-edge") {
+            // The quick sweep traces photons through the slab only (seconds); on the bust the library
+            // currently aborts in Embree (ray.valid() assertion) at 200 000 photons.
+            skip(name, "photon", "-", "quick sweep: photon tracing on slab-edge only");
+        } else if (wants("photon")) {
             try {
                 photon = reference(s, name, reference_options(reference::Method::Photon), "photon");
             } catch (const sss::Error& e) {
@@ -582,8 +586,12 @@ public:
         std::vector<scene::Scene> scenes;
         for (const auto& e : entries) scenes.push_back(e.load());
         fs::create_directories(args_.out);
-        for (size_t i = 0; i < entries.size(); ++i) run_scene(entries[i], scenes[i]);
-        run_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        for (size_t i = 0; i < entries.size(); ++i) {
+            run_scene(entries[i], scenes[i]);
+            // Written after every scene, so a long sweep that is stopped keeps what it measured.
+            run_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            write_files();
+        }
         write_outputs();
     }
 
@@ -613,7 +621,7 @@ public:
         return out;
     }
 
-    void write_outputs() {
+    json write_files() const {
         const fs::path out(args_.out);
         write_csv(out / "results.csv", rows_);
         json j;
@@ -627,7 +635,12 @@ public:
         j["cheapest"] = cheapest();
         j["references"] = references_;
         std::ofstream(out / "results.json") << j.dump(2) << "\n";
+        return j;
+    }
 
+    void write_outputs() const {
+        const fs::path out(args_.out);
+        const json j = write_files();
         if (!args_.no_plot) {
             const std::string cmd = std::string("'") + SSS_BENCH_PYTHON + "' '" + SSS_BENCH_PLOT_SCRIPT + "' '" +
                                     (out / "results.json").string() + "' '" + (out / "pareto.png").string() + "'" +
