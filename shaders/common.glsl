@@ -28,13 +28,13 @@ struct LightData {
     vec4 color;          // rgb * intensity; w = type (0 directional, 1 point, 2 spot)
     vec4 position;       // xyz world; w = shadow slot (-1: none)
     vec4 direction;      // xyz direction of travel; w = cos(outer cone)
-    vec4 params;         // x = cos(inner cone), y = normal offset for shadow lookups (world units)
+    vec4 params;         // x = cos(inner cone), y = world size of one shadow-map texel at the scene
     mat4 shadow_matrix;  // world -> light clip space
 };
 
 layout(set = 0, binding = 0) uniform FrameBlock {
     mat4 view_proj;
-    vec4 camera_position;  // xyz
+    vec4 camera_position;  // w = 1: xyz = eye position (perspective); w = 0: xyz = unit direction to the eye (orthographic)
     vec4 ambient;          // rgb uniform irradiance
     ivec4 counts;          // x = light count
     LightData lights[MAX_LIGHTS];
@@ -104,14 +104,51 @@ int shadow_slot(int i) {
     return i == 0 ? SHADOW_SLOT_0 : i == 1 ? SHADOW_SLOT_1 : i == 2 ? SHADOW_SLOT_2 : SHADOW_SLOT_3;
 }
 
-// Lookups outside the map read the sampler's white border (lit); depth beyond the far plane is
-// clamped to it.
-float shadow_visibility(int i, vec3 P, vec3 Ngeom) {
+// Footprint of the sample this invocation shades, in world units: one irradiance texel in the
+// texture-space passes, one pixel in the camera pass. main() sets it from screen derivatives,
+// in uniform control flow, before any lighting (SET_FOOTPRINT: a macro, because the vertex
+// shaders that include this file have no derivatives).
+vec3 footprint_dx, footprint_dy;
+#define SET_FOOTPRINT(P) footprint_dx = dFdx(P); footprint_dy = dFdy(P)
+
+// Direction from P towards the eye: the camera's view direction for an orthographic camera (all
+// rays parallel), towards the eye position for a perspective one.
+vec3 view_vector(vec3 P) {
+    return frame.camera_position.w > 0.5 ? normalize(frame.camera_position.xyz - P) : frame.camera_position.xyz;
+}
+
+// Fraction of the sample's footprint that light i reaches (percentage-closer filtering). The
+// visibility V(y) is averaged over the footprint, a parallelogram spanned by footprint_dx/dy:
+// 4 x 4 taps at the centres of its sub-cells, each a hardware-bilinear depth compare (2 x 2 map
+// texels), so the kernel is the footprint's box convolved with the map's bilinear tent. Each
+// footprint axis is capped at 6 map texels, where 4 taps (1.5 texels apart) still overlap
+// through their tents; a wider footprint is under-filtered rather than aliased.
+// Acne: a tap is moved towards the light, not along the normal. Along L its place in the map
+// stays the same (exactly for a directional light, along the ray for a point light), so the
+// shadow edge does not move; only its depth changes, by the map's depth error at a receiver
+// tilted by theta from L: half a texel of rasterisation plus 1.5 texels of bilinear reach,
+// times tan(theta). Lookups outside the map read the sampler's white border (lit); depth beyond
+// the far plane is clamped to it.
+float shadow_visibility(int i, vec3 P, vec3 Ngeom, vec3 L) {
     int slot = shadow_slot(i);
     if (SHADOW_COUNT == 0 || slot < 0) return 1.0;
-    vec4 c = frame.lights[i].shadow_matrix * vec4(P + Ngeom * frame.lights[i].params.y, 1.0);
-    c.xyz /= c.w;
-    return texture(shadow_maps[slot], vec3(c.xy * 0.5 + 0.5, min(c.z, 1.0)));
+    LightData light = frame.lights[i];
+    float texel = light.params.y;
+    float cos_t = clamp(abs(dot(Ngeom, L)), 0.1, 1.0);
+    float tan_t = sqrt(1.0 - cos_t * cos_t) / cos_t;
+    vec3 Pb = P + L * texel * (0.5 + 1.5 * tan_t);
+    float cap = 6.0 * texel;
+    vec3 ax = footprint_dx * min(1.0, cap / max(length(footprint_dx), 1e-20));
+    vec3 ay = footprint_dy * min(1.0, cap / max(length(footprint_dy), 1e-20));
+    float sum = 0.0;
+    for (int b = 0; b < 4; ++b)
+        for (int a = 0; a < 4; ++a) {
+            vec3 Q = Pb + ax * ((float(a) - 1.5) * 0.25) + ay * ((float(b) - 1.5) * 0.25);
+            vec4 c = light.shadow_matrix * vec4(Q, 1.0);
+            c.xyz /= c.w;
+            sum += texture(shadow_maps[slot], vec3(c.xy * 0.5 + 0.5, min(c.z, 1.0)));
+        }
+    return sum * (1.0 / 16.0);
 }
 
 // Irradiance from light i at P (normal incidence), with the direction L towards the light.
@@ -132,7 +169,7 @@ vec3 light_irradiance(int i, vec3 P, vec3 Ngeom, out vec3 L) {
             E *= c_inner > c_outer ? smoothstep(c_outer, c_inner, c) : step(c_outer, c);
         }
     }
-    return E * shadow_visibility(i, P, Ngeom);
+    return E * shadow_visibility(i, P, Ngeom, L);
 }
 
 // Irradiance that enters the medium: sum_l E_l cos(theta_l) (1 - s F(eta, cos theta_l)), plus

@@ -16,9 +16,10 @@ layout(location = 0) out vec4 out_color;
 vec3 unpremultiply(vec4 v) { return v.rgb / max(v.a, 1e-6); }
 
 void main() {
+    SET_FOOTPRINT(in_world);  // one pixel (one texel in the exitance pass): the shadow filter's footprint
     vec3 Ng = normalize(in_normal);
     vec3 N = shading_normal(in_normal, in_tangent, in_uv);
-    vec3 V = normalize(frame.camera_position.xyz - in_world);
+    vec3 V = view_vector(in_world);
     float s = specular_scale(in_uv);
     vec3 M = object.unblurred_weight.rgb * pre_scatter_albedo(in_uv) * transmitted_irradiance(in_world, N, Ng, s);
     if (DIFFUSE_TEXTURE_SPACE != 0)

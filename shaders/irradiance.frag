@@ -12,6 +12,7 @@ layout(location = 3) in vec2 in_uv;
 layout(location = 0) out vec4 out_irradiance;
 
 void main() {
+    SET_FOOTPRINT(in_world);  // one irradiance texel: the shadow filter's footprint
     vec3 Ng = normalize(in_normal);
     vec3 N = shading_normal(in_normal, in_tangent, in_uv);
     float s = specular_scale(in_uv);

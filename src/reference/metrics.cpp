@@ -35,6 +35,10 @@ ImageError compare_images(const scene::ImageRgba32f& a, const scene::ImageRgba32
         e.relative_rms = std::sqrt(sq / double(rel.size()));
         e.p95 = rel[std::min(rel.size() - 1, size_t(0.95 * double(rel.size())))];
         e.max = rel.back();
+        const size_t kept = std::max<size_t>(1, size_t(0.99 * double(rel.size())));
+        double sq99 = 0;
+        for (size_t i = 0; i < kept; ++i) sq99 += rel[i] * rel[i];
+        e.relative_rms_99 = std::sqrt(sq99 / double(kept));
         e.mean_ratio = mean_b > 0 ? sum_a / mean_b : 0.0;
     }
     return out;

@@ -13,6 +13,7 @@ namespace reference {
 
 struct ChannelError {
     double relative_rms = 0, p95 = 0, max = 0;  // of |a − b| / max(b, guard)
+    double relative_rms_99 = 0;                 // RMS without the worst 1 % of pixels (edges, rims)
     double mean_ratio = 0;                      // Σ a / Σ b over the pixels (energy)
 };
 struct ImageError {

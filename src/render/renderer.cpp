@@ -126,7 +126,7 @@ struct Renderer::Pipelines {
     gpu::Unique<VkPipelineLayout> mesh_layout, post_layout, shadow_layout;
     std::map<std::string, gpu::Unique<VkPipeline>> cache;
     gpu::Unique<VkDescriptorPool> pool;
-    gpu::Unique<VkSampler> linear_clamp, linear_border, nearest_clamp, shadow_compare, shadow_compare_nearest, linear_repeat;
+    gpu::Unique<VkSampler> linear_clamp, linear_border, nearest_clamp, shadow_compare, linear_repeat;
     std::unique_ptr<gpu::Image> white, black, depth_one;
     gpu::Buffer frame_uniforms, taps;
 };
@@ -170,7 +170,6 @@ Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
     p->linear_border = gpu::make_sampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER);
     p->nearest_clamp = gpu::make_sampler(ctx, VK_FILTER_NEAREST, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE);
     p->shadow_compare = gpu::make_sampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER, true);
-    p->shadow_compare_nearest = gpu::make_sampler(ctx, VK_FILTER_NEAREST, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER, true);
     p->linear_repeat = gpu::make_sampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_REPEAT);
 
     const uint8_t white[4] = {255, 255, 255, 255};
@@ -265,7 +264,10 @@ void Renderer::update_uniforms(const FramePlan& plan) {
     light_clip_.assign(scene_.lights.size(), glm::mat4(1.0f));
     FrameBlock f{};
     f.view_proj = camera_view_proj(cam, b, o.width, o.height);
-    f.camera_position = glm::vec4(cam.position, 1);
+    // Orthographic: every view ray is parallel, so V is the camera's direction, not the way to
+    // its position (which would make Fresnel and specular depend on where the camera sits).
+    f.camera_position = cam.orthographic ? glm::vec4(glm::normalize(cam.position - cam.target), 0)
+                                         : glm::vec4(cam.position, 1);
     f.ambient = glm::vec4(scene_.ambient, 0);
     f.counts = glm::ivec4(int(scene_.lights.size()), 0, 0, 0);
     for (int l = 0; l < int(scene_.lights.size()); ++l) {
@@ -281,7 +283,7 @@ void Renderer::update_uniforms(const FramePlan& plan) {
         if (slot >= 0) {
             auto [m, texel] = light_matrix(light, b, l);
             d.shadow_matrix = light_clip_[l] = m;
-            d.params.y = 1.5f * texel;  // normal offset against shadow acne
+            d.params.y = texel;  // PCF tap spacing and the acne bias along L (shaders/common.glsl)
         }
     }
     pipelines_->frame_uniforms.write(&f, sizeof(f));
@@ -317,8 +319,8 @@ VkDescriptorSet Renderer::object_set(const FramePlan& plan, int oi, bool with_le
     gpu::write_image(ctx_, set, 4, 0, (g.specular ? g.specular : P.white)->view(), P.linear_repeat);
     for (int s = 0; s < kMaxLights; ++s) {
         VkImageView v = s < int(plan.shadowed_lights.size()) ? image(shadow_map_name(s)).view() : P.depth_one->view();
-        // The irradiance only feeds blurs at least a texel wide: 2x2 PCF there is wasted work.
-        gpu::write_image(ctx_, set, 5, s, v, with_levels ? P.shadow_compare : P.shadow_compare_nearest);
+        // Both passes filter over their footprint with bilinear compares (shadow_visibility).
+        gpu::write_image(ctx_, set, 5, s, v, P.shadow_compare);
     }
     const ObjectPlan& op = plan.objects[oi];
     const Object& obj = scene_.objects[oi];

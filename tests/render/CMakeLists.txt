@@ -3,7 +3,7 @@
 # and fails on any validation message.
 file(GLOB RENDER_GPU_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_render_*.cpp)
 add_executable(render_gpu_tests ${RENDER_GPU_TEST_SOURCES})
-target_link_libraries(render_gpu_tests PRIVATE render GTest::gtest_main)
+target_link_libraries(render_gpu_tests PRIVATE render reference GTest::gtest_main)
 target_compile_definitions(render_gpu_tests PRIVATE
   SKIN_CAPTURE="$<TARGET_FILE:skin-capture>"
   SKIN_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

@@ -48,6 +48,17 @@ inline sss::DiffusionProfile test_profile() {
     return p;
 }
 
+// The GPU Gems 3 skin profile (d'Eon & Luebke 2007, ch. 14: six Gaussians, published numbers),
+// typed in here so the physics tests do not follow edits of the shipped profile files.
+inline sss::DiffusionProfile gpugems3_profile() {
+    sss::DiffusionProfile p;
+    p.eta = 1.4;
+    p.gaussians = {{0.0064, {0.233, 0.455, 0.649}}, {0.0484, {0.100, 0.336, 0.344}},
+                   {0.187, {0.118, 0.198, 0.000}},  {0.567, {0.113, 0.007, 0.007}},
+                   {1.99, {0.358, 0.004, 0.000}},   {7.41, {0.078, 0.000, 0.000}}};
+    return p;
+}
+
 // 100 x 100 mm slab in z = 0 (world units = mm) seen straight down by an orthographic camera,
 // lit at normal incidence by a unit directional light.
 inline scene::Scene slab_scene(const sss::DiffusionProfile& profile, glm::vec2 uv_scale, float ortho_height) {
