@@ -104,72 +104,86 @@ int shadow_slot(int i) {
     return i == 0 ? SHADOW_SLOT_0 : i == 1 ? SHADOW_SLOT_1 : i == 2 ? SHADOW_SLOT_2 : SHADOW_SLOT_3;
 }
 
-// Footprint of the sample this invocation shades, in world units: one irradiance texel in the
-// texture-space passes, one pixel in the camera pass. main() sets it from screen derivatives,
-// in uniform control flow, before any lighting (SET_FOOTPRINT: a macro, because the vertex
-// shaders that include this file have no derivatives).
-vec3 footprint_dx, footprint_dy;
-#define SET_FOOTPRINT(P) footprint_dx = dFdx(P); footprint_dy = dFdy(P)
-
 // Direction from P towards the eye: the camera's view direction for an orthographic camera (all
 // rays parallel), towards the eye position for a perspective one.
 vec3 view_vector(vec3 P) {
     return frame.camera_position.w > 0.5 ? normalize(frame.camera_position.xyz - P) : frame.camera_position.xyz;
 }
 
+// Unit direction from P towards light i.
+vec3 light_direction(int i, vec3 P) {
+    LightData light = frame.lights[i];
+    return int(light.color.w) == 0 ? -normalize(light.direction.xyz) : normalize(light.position.xyz - P);
+}
+
+// Shadow taps per axis of the footprint filter (shadow_visibility).
+#define SHADOW_TAPS 3
+
 // Fraction of the sample's footprint that light i reaches (percentage-closer filtering). The
-// visibility V(y) is averaged over the footprint, a parallelogram spanned by footprint_dx/dy:
-// 4 x 4 taps at the centres of its sub-cells, each a hardware-bilinear depth compare (2 x 2 map
-// texels), so the kernel is the footprint's box convolved with the map's bilinear tent. Each
-// footprint axis is capped at 6 map texels, where 4 taps (1.5 texels apart) still overlap
-// through their tents; a wider footprint is under-filtered rather than aliased.
+// footprint is a parallelogram in world units spanned by fx, fy: one irradiance texel in the
+// texture-space passes, one pixel in the camera pass (screen derivatives of the position).
+// Visibility is averaged over it: SHADOW_TAPS^2 taps at the centres of its sub-cells, each a
+// hardware-bilinear depth compare (2 x 2 map texels), so the kernel is the footprint's box
+// convolved with the map's bilinear tent. Each footprint axis is capped at 1.5 SHADOW_TAPS map
+// texels, where neighbouring taps (1.5 texels apart) still overlap through their tents; a wider
+// footprint is under-filtered rather than aliased.
 // Acne: a tap is moved towards the light, not along the normal. Along L its place in the map
 // stays the same (exactly for a directional light, along the ray for a point light), so the
 // shadow edge does not move; only its depth changes, by the map's depth error at a receiver
 // tilted by theta from L: half a texel of rasterisation plus 1.5 texels of bilinear reach,
 // times tan(theta). Lookups outside the map read the sampler's white border (lit); depth beyond
 // the far plane is clamped to it.
-float shadow_visibility(int i, vec3 P, vec3 Ngeom, vec3 L) {
+float shadow_visibility(int i, vec3 P, vec3 Ngeom, vec3 fx, vec3 fy) {
     int slot = shadow_slot(i);
     if (SHADOW_COUNT == 0 || slot < 0) return 1.0;
     LightData light = frame.lights[i];
+    vec3 L = light_direction(i, P);
     float texel = light.params.y;
     float cos_t = clamp(abs(dot(Ngeom, L)), 0.1, 1.0);
     float tan_t = sqrt(1.0 - cos_t * cos_t) / cos_t;
-    vec3 Pb = P + L * texel * (0.5 + 1.5 * tan_t);
-    float cap = 6.0 * texel;
-    vec3 ax = footprint_dx * min(1.0, cap / max(length(footprint_dx), 1e-20));
-    vec3 ay = footprint_dy * min(1.0, cap / max(length(footprint_dy), 1e-20));
+    float cap = 1.5 * float(SHADOW_TAPS) * texel;
+    fx *= min(1.0, cap / max(length(fx), 1e-20)) / float(SHADOW_TAPS);
+    fy *= min(1.0, cap / max(length(fy), 1e-20)) / float(SHADOW_TAPS);
+    // Light clip coordinates are affine in the world position: transform the centre and the two
+    // tap steps once, and each tap is c0 + a cx + b cy (divided by its own w).
+    vec4 c0 = light.shadow_matrix * vec4(P + L * texel * (0.5 + 1.5 * tan_t), 1.0);
+    vec4 cx = light.shadow_matrix * vec4(fx, 0.0), cy = light.shadow_matrix * vec4(fy, 0.0);
     float sum = 0.0;
-    for (int b = 0; b < 4; ++b)
-        for (int a = 0; a < 4; ++a) {
-            vec3 Q = Pb + ax * ((float(a) - 1.5) * 0.25) + ay * ((float(b) - 1.5) * 0.25);
-            vec4 c = light.shadow_matrix * vec4(Q, 1.0);
+    const float mid = 0.5 * float(SHADOW_TAPS - 1);
+    for (int b = 0; b < SHADOW_TAPS; ++b)
+        for (int a = 0; a < SHADOW_TAPS; ++a) {
+            vec4 c = c0 + cx * (float(a) - mid) + cy * (float(b) - mid);
             c.xyz /= c.w;
             sum += texture(shadow_maps[slot], vec3(c.xy * 0.5 + 0.5, min(c.z, 1.0)));
         }
-    return sum * (1.0 / 16.0);
+    return sum * (1.0 / float(SHADOW_TAPS * SHADOW_TAPS));
 }
 
-// Irradiance from light i at P (normal incidence), with the direction L towards the light.
-vec3 light_irradiance(int i, vec3 P, vec3 Ngeom, out vec3 L) {
+// Visibility of each light, filtered once per invocation and read by every lighting term:
+// PREPARE_SHADOWS(P, Ngeom) in main(), in uniform control flow (a macro because the vertex
+// shaders that include this file have no derivatives).
+float light_visibility[MAX_LIGHTS];
+void prepare_shadows(vec3 P, vec3 Ngeom, vec3 fx, vec3 fy) {
+    for (int i = 0; i < LIGHT_COUNT; ++i) light_visibility[i] = shadow_visibility(i, P, Ngeom, fx, fy);
+}
+#define PREPARE_SHADOWS(P, Ngeom) prepare_shadows(P, Ngeom, dFdx(P), dFdy(P))
+
+// Irradiance from light i at P (normal incidence, shadowed), with the direction L towards the light.
+vec3 light_irradiance(int i, vec3 P, out vec3 L) {
     LightData light = frame.lights[i];
     int type = int(light.color.w);
     vec3 E = light.color.rgb;
-    if (type == 0) {
-        L = -normalize(light.direction.xyz);
-    } else {
+    L = light_direction(i, P);
+    if (type != 0) {
         vec3 d = light.position.xyz - P;
-        float dist2 = max(dot(d, d), 1e-12);
-        L = d * inversesqrt(dist2);
-        E /= dist2;
+        E /= max(dot(d, d), 1e-12);
         if (type == 2) {
             float c = dot(-L, normalize(light.direction.xyz));
             float c_outer = light.direction.w, c_inner = light.params.x;
             E *= c_inner > c_outer ? smoothstep(c_outer, c_inner, c) : step(c_outer, c);
         }
     }
-    return E * shadow_visibility(i, P, Ngeom, L);
+    return E * light_visibility[i];
 }
 
 // Irradiance that enters the medium: sum_l E_l cos(theta_l) (1 - s F(eta, cos theta_l)), plus
@@ -178,7 +192,7 @@ vec3 transmitted_irradiance(vec3 P, vec3 N, vec3 Ngeom, float s) {
     vec3 sum = frame.ambient.rgb * (1.0 - s * object.material.w);
     for (int i = 0; i < LIGHT_COUNT; ++i) {
         vec3 L;
-        vec3 E = light_irradiance(i, P, Ngeom, L);
+        vec3 E = light_irradiance(i, P, L);
         float c = dot(N, L);
         if (c > 0.0) sum += E * c * (1.0 - s * fresnel_dielectric(object.material.z, c));
     }
@@ -200,7 +214,7 @@ vec3 specular_radiance(vec3 P, vec3 N, vec3 Ngeom, vec3 V, float s) {
     float NoV = max(dot(N, V), 1e-4);
     for (int i = 0; i < LIGHT_COUNT; ++i) {
         vec3 L;
-        vec3 E = light_irradiance(i, P, Ngeom, L);
+        vec3 E = light_irradiance(i, P, L);
         float NoL = dot(N, L);
         if (NoL <= 0.0) continue;
         vec3 H = normalize(L + V);

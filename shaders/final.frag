@@ -16,8 +16,8 @@ layout(location = 0) out vec4 out_color;
 vec3 unpremultiply(vec4 v) { return v.rgb / max(v.a, 1e-6); }
 
 void main() {
-    SET_FOOTPRINT(in_world);  // one pixel (one texel in the exitance pass): the shadow filter's footprint
     vec3 Ng = normalize(in_normal);
+    PREPARE_SHADOWS(in_world, Ng);  // filtered over one pixel (one texel in the exitance pass)
     vec3 N = shading_normal(in_normal, in_tangent, in_uv);
     vec3 V = view_vector(in_world);
     float s = specular_scale(in_uv);

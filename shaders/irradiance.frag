@@ -12,8 +12,8 @@ layout(location = 3) in vec2 in_uv;
 layout(location = 0) out vec4 out_irradiance;
 
 void main() {
-    SET_FOOTPRINT(in_world);  // one irradiance texel: the shadow filter's footprint
     vec3 Ng = normalize(in_normal);
+    PREPARE_SHADOWS(in_world, Ng);  // filtered over one irradiance texel
     vec3 N = shading_normal(in_normal, in_tangent, in_uv);
     float s = specular_scale(in_uv);
     vec3 E = transmitted_irradiance(in_world, N, Ng, s);
