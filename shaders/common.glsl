@@ -124,9 +124,9 @@ vec3 light_direction(int i, vec3 P) {
 // texture-space passes, one pixel in the camera pass (screen derivatives of the position).
 // Visibility is averaged over it: SHADOW_TAPS^2 taps at the centres of its sub-cells, each a
 // hardware-bilinear depth compare (2 x 2 map texels), so the kernel is the footprint's box
-// convolved with the map's bilinear tent. Each footprint axis is capped at 1.5 SHADOW_TAPS map
-// texels, where neighbouring taps (1.5 texels apart) still overlap through their tents; a wider
-// footprint is under-filtered rather than aliased.
+// convolved with the map's bilinear tent. Where the footprint spans more than ~2 map texels per
+// tap the taps no longer overlap and the 3 x 3 taps are a stratified estimate of the footprint's
+// coverage; each axis is capped at 4 SHADOW_TAPS map texels (grazing pixels in the camera pass).
 // Acne: a tap is moved towards the light, not along the normal. Along L its place in the map
 // stays the same (exactly for a directional light, along the ray for a point light), so the
 // shadow edge does not move; only its depth changes, by the map's depth error at a receiver
@@ -141,7 +141,7 @@ float shadow_visibility(int i, vec3 P, vec3 Ngeom, vec3 fx, vec3 fy) {
     float texel = light.params.y;
     float cos_t = clamp(abs(dot(Ngeom, L)), 0.1, 1.0);
     float tan_t = sqrt(1.0 - cos_t * cos_t) / cos_t;
-    float cap = 1.5 * float(SHADOW_TAPS) * texel;
+    float cap = 4.0 * float(SHADOW_TAPS) * texel;
     fx *= min(1.0, cap / max(length(fx), 1e-20)) / float(SHADOW_TAPS);
     fy *= min(1.0, cap / max(length(fy), 1e-20)) / float(SHADOW_TAPS);
     // Light clip coordinates are affine in the world position: transform the centre and the two

@@ -52,6 +52,28 @@ double screen_radius_px(const Camera& cam, const RenderOptions& o, glm::vec3 cen
 
 }  // namespace
 
+sss::Rgb expected_edge_error(const sss::DiffusionProfile& profile, const std::vector<bool>& unblurred, double pixel_mm) {
+    const sss::Rgb W = profile.weight_sum();
+    double reach = pixel_mm;  // beyond the pixel box and 6 sigma of every unblurred term both sides are flat
+    for (size_t k = 0; k < profile.gaussians.size(); ++k)
+        if (unblurred[k]) reach = std::max(reach, 6.0 * std::sqrt(profile.gaussians[k].variance_mm2));
+    sss::Rgb worst{0, 0, 0};
+    constexpr int kSteps = 4000;
+    for (int i = 0; i <= kSteps; ++i) {
+        const double d = reach * (2.0 * i / kSteps - 1.0);
+        const double box = pixel_mm > 0 ? std::clamp(d / pixel_mm + 0.5, 0.0, 1.0) : (d > 0 ? 1.0 : d < 0 ? 0.0 : 0.5);
+        sss::Rgb e{0, 0, 0};
+        for (size_t k = 0; k < profile.gaussians.size(); ++k) {
+            if (!unblurred[k]) continue;
+            const double phi = 0.5 * std::erfc(-d / (std::sqrt(2.0 * profile.gaussians[k].variance_mm2)));
+            for (int c = 0; c < 3; ++c) e[c] += profile.gaussians[k].weights[c] * (box - phi);
+        }
+        for (int c = 0; c < 3; ++c)
+            if (W[c] > 0) worst[c] = std::max(worst[c], std::abs(e[c]) / W[c]);
+    }
+    return worst;
+}
+
 const char* pass_kind_name(PassKind kind) {
     switch (kind) {
         case PassKind::Shadow: return "shadow";
@@ -160,6 +182,9 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             plan.passes.push_back(d);
         }
 
+        op.pixel_mm = r_px > 0 ? radius_mm / r_px : 0.0;
+        std::vector<bool> unblurred(profile->gaussians.size(), false);
+
         // Gaussian chain: level k = blur(level k-1, v_k - v_{k-1}), since G(a) * G(b) = G(a + b).
         const size_t first_blur_pass = plan.passes.size();
         double prev_var = 0;
@@ -171,6 +196,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             const std::string gname = "gaussian " + std::to_string(g) + " (v = " + fmt(term.variance_mm2) + " mm^2)";
             if (sigma < op.texel_mm) {
                 for (int c = 0; c < 3; ++c) op.unblurred_weight[c] += term.weights[c];
+                unblurred[g] = true;
                 plan.left_out.push_back({"blur" + tag + "[g" + std::to_string(g) + "]",
                                          gname + ": sigma " + fmt(sigma) + " mm is narrower than a texel (" +
                                              fmt(op.texel_mm) + " mm); its weight joins the unblurred term"});
@@ -231,6 +257,21 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             prev_size = lv.size;
             prev = level_name(obj, level);
         }
+        // What the unblurred Gaussians cost at a hard shadow edge, against the whole profile's
+        // physical response; a note says when that exceeds the budget and what would meet it.
+        op.edge_error = expected_edge_error(*profile, unblurred, op.pixel_mm);
+        const double worst_edge = std::max({op.edge_error[0], op.edge_error[1], op.edge_error[2]});
+        if (worst_edge > options.edge_error_budget) {
+            double sigma_min = 1e30;
+            for (int g = 0; g < int(profile->gaussians.size()); ++g)
+                if (unblurred[g]) sigma_min = std::min(sigma_min, std::sqrt(profile->gaussians[g].variance_mm2));
+            op.notes.push_back("expected error at a hard shadow edge " + rgb_str(op.edge_error) + " of the plateau exceeds the " +
+                               fmt(100 * options.edge_error_budget) + " % budget: Gaussians down to sigma " + fmt(sigma_min) +
+                               " mm are drawn with the camera pass's one-pixel (" + fmt(op.pixel_mm) +
+                               " mm) shadow filter; blurring them needs a texel <= " + fmt(sigma_min) + " mm (irradiance >= " +
+                               std::to_string(ceil_pow2(N * op.texel_mm / sigma_min)) + "^2)");
+        }
+
         // The irradiance texture only feeds the chain: without a blurred level it is not needed.
         if (op.levels.empty()) {
             plan.left_out.push_back({"irradiance" + tag, "no Gaussian is wider than a texel: all diffuse light is "
@@ -317,7 +358,11 @@ std::string FramePlan::explain() const {
                                      fmt(op.texel_mm) + " mm, " + std::to_string(op.levels.size()) + " blurred levels"
                                : std::string("local diffuse"))
           << ", unblurred weight " << rgb_str(op.unblurred_weight) << ", total reflectance "
-          << rgb_str(op.total_reflectance) << "\n";
+          << rgb_str(op.total_reflectance);
+        if (op.texture_space)
+            s << ", pixel " << fmt(op.pixel_mm) << " mm, expected error at a hard shadow edge " << rgb_str(op.edge_error)
+              << " of the plateau";
+        s << "\n";
         for (const auto& n : op.notes) s << "    note: " << n << "\n";
     }
     return s.str();
@@ -332,6 +377,12 @@ nlohmann::json FramePlan::to_json() const {
         j["passes"].push_back({{"name", p.name}, {"kind", pass_kind_name(p.kind)}, {"width", p.width},
                                {"height", p.height}, {"reads", p.reads}, {"writes", p.writes}, {"why", p.why},
                                {"taps", p.taps.size()}});
+    j["objects"] = nlohmann::json::array();
+    for (const auto& op : objects)
+        j["objects"].push_back({{"object", op.object}, {"texture_space", op.texture_space},
+                                {"irradiance_size", op.irradiance_size}, {"texel_mm", op.texel_mm},
+                                {"pixel_mm", op.pixel_mm}, {"unblurred_weight", op.unblurred_weight},
+                                {"expected_edge_error", op.edge_error}});
     j["left_out"] = nlohmann::json::array();
     for (const auto& l : left_out) j["left_out"].push_back({{"name", l.name}, {"why", l.why}});
     return j;

@@ -34,6 +34,9 @@ struct RenderOptions {
     // Largest bilinear-lookup error a reduced-resolution level may add, as a fraction of the
     // channel's total reflectance (see make_frame_plan).
     double level_error_budget = 0.005;
+    // Largest error at a hard shadow edge, against the physical response of the whole profile,
+    // that the plan accepts without a note (see expected_edge_error).
+    double edge_error_budget = 0.03;
 };
 
 enum class PassKind { Shadow, Stretch, StretchDilate, Irradiance, BlurU, BlurV, Exitance, Final, Tonemap, FloorCopy };
@@ -72,6 +75,10 @@ struct ObjectPlan {
     std::vector<PlannedLevel> levels;
     sss::Rgb unblurred_weight{0, 0, 0};  // weight of the irradiance itself (sub-texel Gaussians)
     sss::Rgb total_reflectance{1, 1, 1}; // sum of all weights (local diffuse uses it)
+    double pixel_mm = 0;                 // surface width of a pixel at the object's distance
+    // Expected largest error at a hard shadow edge, per channel, as a fraction of the plateau:
+    // the unblurred Gaussians' share (expected_edge_error).
+    sss::Rgb edge_error{0, 0, 0};
     std::vector<std::string> notes;
 };
 
@@ -91,6 +98,14 @@ struct FramePlan {
 struct PlanState {
     std::vector<bool> stretch_ready;   // per object: a stretch map from an earlier frame is valid
 };
+
+// Error of the unblurred Gaussians at a straight, hard shadow edge, per channel, as a fraction of
+// the plateau W_c = sum_k w_kc. Physically the exitance across the edge is
+//   M(d) / W_c = sum_k w_kc Phi(d / sigma_k) / W_c          (all Gaussians; d: distance to the edge)
+// The blurred levels reproduce their terms; the unblurred ones see the camera pass's shadow
+// filter, a box one pixel wide: B(d) = clamp(d / pixel + 1/2, 0, 1). So the expected error is
+//   max_d | sum_{k unblurred} w_kc (B(d) - Phi(d / sigma_k)) | / W_c.
+sss::Rgb expected_edge_error(const sss::DiffusionProfile& profile, const std::vector<bool>& unblurred, double pixel_mm);
 
 FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& stats, const RenderOptions& options,
                           const PlanState& state);

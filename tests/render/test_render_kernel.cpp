@@ -1,5 +1,6 @@
 // Blur kernels of the Gaussian chain (CPU): exact variances, the paired bilinear fetches
 // reproduce the texel kernel exactly, and the plan's level resolutions follow the error budget.
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -76,4 +77,34 @@ TEST(FramePlanBudget, LevelResolutionFollowsTheErrorBudget) {
     // A tight budget keeps every level at the highest resolution the 1.5-sigma cap allows; the
     // default budget moves the widest, lightest Gaussian (v = 7.41 mm^2, red weight 0.078) down.
     EXPECT_LT(normal.back(), tight.back());
+}
+
+// The plan's expected edge error against closed forms: no unblurred Gaussian costs nothing; an
+// unblurred Gaussian drawn as a step (pixel -> 0) errs by half its share just beside the edge
+// (|1 - Phi(0+)| = 1/2); with a one-pixel box of the Gaussian's own variance (p = sigma sqrt 12)
+// the error is the largest gap between that ramp and Phi, max_t |clamp(t/sqrt 12 + 1/2) - Phi(t)|.
+TEST(FramePlanBudget, ExpectedEdgeErrorOfTheUnblurredGaussians) {
+    sss::DiffusionProfile p;
+    p.gaussians = {{0.01, {0.6, 0.2, 0.0}}, {4.0, {0.4, 0.8, 1.0}}};
+    const auto none = render::expected_edge_error(p, {false, false}, 0.1);
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(none[c], 0.0);
+    const auto step = render::expected_edge_error(p, {true, false}, 1e-9);
+    EXPECT_NEAR(step[0], 0.5 * 0.6, 1e-3);
+    EXPECT_NEAR(step[1], 0.5 * 0.2, 1e-3);
+    EXPECT_EQ(step[2], 0.0);
+    double gap = 0;
+    for (int i = -40000; i <= 40000; ++i) {
+        const double t = i * 1e-4;
+        gap = std::max(gap, std::abs(std::clamp(t / std::sqrt(12.0) + 0.5, 0.0, 1.0) - 0.5 * std::erfc(-t / std::sqrt(2.0))));
+    }
+    const auto box = render::expected_edge_error(p, {true, false}, 0.1 * std::sqrt(12.0));
+    EXPECT_NEAR(box[0], 0.6 * gap, 2e-4);
+    EXPECT_GT(gap, 0.01);  // a box is not a Gaussian: the check can fail
+    // The default scene at 1280x720 states its expected edge error and it is the same number.
+    const auto scene = scene::default_scene();
+    render::RenderOptions o;
+    const auto plan = render::make_frame_plan(scene, scene::compute_scene_stats(scene), o, {});
+    const auto& op = plan.objects[0];
+    EXPECT_GT(op.pixel_mm, 0.0);
+    EXPECT_NE(plan.explain().find("expected error at a hard shadow edge"), std::string::npos);
 }

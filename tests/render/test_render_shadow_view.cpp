@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cmath>
 #include <numbers>
+#include <string>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -38,15 +39,22 @@ struct ShadowEdge {
 // facing down (so the camera pass culls it; the shadow pass draws both faces), whose edge runs at
 // `edge_deg` to the u axis. The light is tilted by `light_deg` across the edge, so a normal offset
 // would shift the shadow edge on the slab by offset * tan(light_deg).
-ShadowEdge shadow_edge(const sss::DiffusionProfile& profile, double edge_deg, double light_deg, glm::vec3 ambient) {
-    auto scene = slab_scene(profile, {1, 1}, 40.0f);
+struct EdgeView {
+    uint32_t width = 256, height = 256;
+    float ortho_height_mm = 40;
+    int shadow_map_size = 2048;
+};
+
+ShadowEdge shadow_edge(const sss::DiffusionProfile& profile, double edge_deg, double light_deg, glm::vec3 ambient,
+                       const EdgeView& view = {}, render::ObjectPlan* slab_plan = nullptr) {
+    auto scene = slab_scene(profile, {1, 1}, view.ortho_height_mm);
     scene.ambient = ambient;
     const double a = glm::radians(edge_deg), t = glm::radians(light_deg);
     const glm::vec3 n(float(-std::sin(a)), float(std::cos(a)), 0.0f);  // in-plane normal of the edge, towards the plate
     const float H = 10.0f;
     scene.lights[0].direction = glm::normalize(glm::vec3(n * float(std::sin(t))) + glm::vec3(0, 0, -float(std::cos(t))));
     scene.lights[0].cast_shadows = true;
-    scene.lights[0].shadow_map_size = 2048;
+    scene.lights[0].shadow_map_size = view.shadow_map_size;
     // The plate's edge sits at n·p = -H tan(t), so its shadow edge on the slab is n·p = 0.
     scene::Object plate;
     plate.name = "plate";
@@ -62,20 +70,28 @@ ShadowEdge shadow_edge(const sss::DiffusionProfile& profile, double edge_deg, do
 
     render::Renderer r(context(), scene);
     render::RenderOptions o;
-    o.width = o.height = 256;
+    o.width = view.width;
+    o.height = view.height;
     o.specular = false;
-    r.render(r.plan(o));
+    const auto plan = r.plan(o);
+    if (slab_plan) *slab_plan = plan.objects[0];
+    r.render(plan);
     const auto hdr = r.read_hdr();
     EXPECT_TRUE(all_finite(hdr));
 
-    // Pixel (x, y) centre on the slab: image row 0 is +y, 40 mm across.
+    // Pixel (x, y) centre on the slab: image row 0 is +y, square pixels.
+    const double px_mm = view.ortho_height_mm / double(o.height);
     auto pos = [&](int x, int y) {
-        return glm::dvec2((x + 0.5) / o.width * 40.0 - 20.0, 20.0 - (y + 0.5) / o.height * 40.0);
+        return glm::dvec2((x + 0.5 - 0.5 * o.width) * px_mm, (0.5 * o.height - y - 0.5) * px_mm);
     };
+    // Wide frames see past the 100 mm slab: a disc 10 mm inside its border, which also stays
+    // 20 mm (> 3 sigma_max) from the plate's ends, 60 mm along the edge from the centre.
+    auto on_slab = [&](int x, int y) { return glm::length(pos(x, y)) < 40.0; };
     glm::dvec3 plateau(0), shadow(0);
     int np = 0, ns = 0;
     for (int y = 0; y < int(o.height); ++y)
         for (int x = 0; x < int(o.width); ++x) {
+            if (!on_slab(x, y)) continue;
             const double d = -glm::dot(glm::dvec2(n), pos(x, y));
             const glm::vec4 L = pixel(hdr, x, y);
             if (d > 12 && d < 18) plateau += glm::dvec3(L), ++np;
@@ -96,6 +112,7 @@ ShadowEdge shadow_edge(const sss::DiffusionProfile& profile, double edge_deg, do
     const double sigma_max = std::sqrt(profile.gaussians.back().variance_mm2);
     for (int y = 0; y < int(o.height); ++y)
         for (int x = 0; x < int(o.width); ++x) {
+            if (!on_slab(x, y)) continue;
             const double d = -glm::dot(glm::dvec2(n), pos(x, y));
             const glm::vec4 L = pixel(hdr, x, y);
             for (int c = 0; c < 3; ++c)
@@ -227,4 +244,60 @@ TEST_F(GpuTest, OrthographicImageDoesNotDependOnCameraDistance) {
     std::printf("orthographic camera at 200 mm vs 20 m: largest difference %d/255 (%d lit channel values)\n", worst, lit);
     EXPECT_GT(lit, 3000);  // the sphere is in the image
     EXPECT_LE(worst, 1);
+}
+
+namespace {
+
+// Largest |response - erf sum| within ±3 sigma_max, per channel, for a shadow edge at `edge_deg`
+// to the u axis, in a 1280x720 frame at the irradiance size the plan picks (slab 100 mm high in
+// the frame: pixel 0.139 mm), with a 4096^2 shadow map (texel 0.036 mm at the slab). Also the
+// error the plan expects (--explain).
+std::array<double, 3> physical_edge_error(const sss::DiffusionProfile& profile, double edge_deg, const char* name,
+                                          sss::Rgb& expected) {
+    render::ObjectPlan op;
+    const EdgeView view{1280, 720, 100.0f, 4096};
+    const auto e = shadow_edge(profile, edge_deg, 0.0, glm::vec3(0.0f), view, &op);
+    expected = op.edge_error;
+    std::array<double, 3> err{0, 0, 0};
+    for (const auto& s : e.samples)
+        for (int c = 0; c < 3; ++c) err[c] = std::max(err[c], std::abs(s.s[c] - s.phys[c]));
+    std::printf("%s, edge at %.0f deg, irradiance %u^2 (texel %.3f mm, pixel %.3f mm, unblurred weight (%.3f, %.3f, %.3f)): "
+                "max |response - erf sum| = (%.4f, %.4f, %.4f), plan expects (%.4f, %.4f, %.4f), ripple (%.4f, %.4f, %.4f)\n",
+                name, edge_deg, op.irradiance_size, op.texel_mm, op.pixel_mm, op.unblurred_weight[0],
+                op.unblurred_weight[1], op.unblurred_weight[2], err[0], err[1], err[2], expected[0], expected[1],
+                expected[2], ripple(e.samples, 0), ripple(e.samples, 1), ripple(e.samples, 2));
+    return err;
+}
+
+// The GPU Gems 3 skin weights on Gaussians whose narrowest is 0.1 mm (variances scaled by 1.5625).
+sss::DiffusionProfile narrowest_01mm_profile() {
+    auto p = gpugems3_profile();
+    const double scale = 0.01 / p.gaussians.front().variance_mm2;
+    for (auto& g : p.gaussians) g.variance_mm2 *= scale;
+    return p;
+}
+
+}  // namespace
+
+// Issue 8 asks for 3 % of the plateau here. That does not hold yet: the Gaussians narrower than a
+// texel are drawn through the camera pass's one-pixel shadow filter, not blurred (measured 8 /
+// 21 / 25 % for GPU Gems 3). What is checked: the error the plan states in --explain is what
+// the frame shows (within 1 % of the plateau, never more), so the statement can be relied on, and
+// a profile the plan blurs whole (sigma 1-4 mm) is within the 3 %.
+TEST_F(GpuTest, ShadowEdgesAgainstThePhysicalErfSumAtThePlansSize) {
+    for (const auto& [profile, name] : {std::pair{gpugems3_profile(), "GPU Gems 3"},
+                                        std::pair{narrowest_01mm_profile(), "narrowest 0.1 mm"},
+                                        std::pair{test_profile(), "sigma 1-4 mm"}})
+        for (double deg : {0.0, 90.0, 30.0, 45.0}) {
+            sss::Rgb expected;
+            const auto err = physical_edge_error(profile, deg, name, expected);
+            for (int c = 0; c < 3; ++c) {
+                // The plan's figure is for an edge along a pixel axis; a diagonal edge sees the
+                // one-pixel box wider (tent-like) and errs less. Either way no more than stated.
+                EXPECT_LT(err[c], expected[c] + 0.01) << name << ", edge at " << deg << " deg, channel " << c;
+                if (deg == 0.0 || deg == 90.0)
+                    EXPECT_NEAR(err[c], expected[c], 0.01) << name << ", edge at " << deg << " deg, channel " << c;
+                if (expected[c] == 0) EXPECT_LT(err[c], 0.03) << name << ", edge at " << deg << " deg, channel " << c;
+            }
+        }
 }
