@@ -1,5 +1,7 @@
 #include "render/frame_plan.h"
 
+#include "render/gpu_types.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -52,26 +54,132 @@ double screen_radius_px(const Camera& cam, const RenderOptions& o, glm::vec3 cen
 
 }  // namespace
 
-sss::Rgb expected_edge_error(const sss::DiffusionProfile& profile, const std::vector<bool>& unblurred, double pixel_mm) {
-    const sss::Rgb W = profile.weight_sum();
-    double reach = pixel_mm;  // beyond the pixel box and 6 sigma of every unblurred term both sides are flat
+namespace {
+
+// The pieces of expected_edge_error on one grid of d, so the plan can try texture shares cheaply.
+// Edges run at 0°, 30° and 45° to the pixel and texel axes; each case is a row of `box` (pixel)
+// and `texture` (texture), over the same d grid.
+struct EdgeModel {
+    std::vector<std::vector<double>> box;          // B_p(d) per angle case
+    std::vector<std::vector<double>> texture;      // T(d) per (angle, grid offset) case
+    std::vector<int> box_of;                       // texture case -> its angle's box row
+    std::array<std::vector<double>, 3> physical;   // sum_{k unblurred} w_kc Phi(d / sigma_k)
+    sss::Rgb unblurred{0, 0, 0}, total{0, 0, 0};
+};
+
+// Fraction of an axis-aligned square of side `side` centred at signed distance `delta` from a
+// straight edge (normal at `angle` to the x axis) that lies on the lit side: the CDF at delta of
+// the square's projection on the normal, a sum of two uniforms of widths a = side |cos|, b = side |sin|.
+double square_coverage(double delta, double side, double angle) {
+    if (side <= 0) return delta > 0 ? 1.0 : delta < 0 ? 0.0 : 0.5;
+    double a = side * std::abs(std::cos(angle)), b = side * std::abs(std::sin(angle));
+    if (a < b) std::swap(a, b);
+    const double x = delta + 0.5 * (a + b);  // distance from the projection's lower end
+    if (x <= 0) return 0.0;
+    if (x >= a + b) return 1.0;
+    if (b < 1e-12 * a) return x / a;
+    if (x < b) return x * x / (2 * a * b);
+    if (x <= a) return (x - 0.5 * b) / a;
+    const double y = a + b - x;
+    return 1.0 - y * y / (2 * a * b);
+}
+
+// What a footprint's shadow filter (shaders/common.glsl shadow_visibility) sees of the edge: 3 x 3
+// taps at the centres of the footprint's sub-cells (each axis capped at 12 map texels), each a
+// bilinear compare, i.e. a tent of one map texel's half-width. Without a shadow map (map_texel 0)
+// the footprint's exact coverage.
+double footprint_coverage(double delta, double side, double angle, double map_texel) {
+    if (map_texel <= 0) return square_coverage(delta, side, angle);
+    side = std::min(side, 12.0 * map_texel);
+    const double cx = std::cos(angle), sy = std::sin(angle);
+    double sum = 0;
+    for (int b = -1; b <= 1; ++b)
+        for (int a = -1; a <= 1; ++a) {
+            const double x = delta + (a * cx + b * sy) * side / 3.0;
+            const double u = std::clamp(x / map_texel, -1.0, 1.0);  // tent CDF of half-width map_texel
+            sum += u < 0 ? 0.5 * (1 + u) * (1 + u) : 1 - 0.5 * (1 - u) * (1 - u);
+        }
+    return sum / 9.0;
+}
+
+EdgeModel edge_model(const sss::DiffusionProfile& profile, const std::vector<bool>& unblurred, double pixel_mm,
+                     double texel_mm, double map_texel_mm) {
+    EdgeModel m;
+    m.total = profile.weight_sum();
+    // Beyond the widest of the pixel, two texels and 6 sigma of every unblurred term both sides are flat.
+    double reach = std::max(pixel_mm, 2.0 * texel_mm);
     for (size_t k = 0; k < profile.gaussians.size(); ++k)
         if (unblurred[k]) reach = std::max(reach, 6.0 * std::sqrt(profile.gaussians[k].variance_mm2));
-    sss::Rgb worst{0, 0, 0};
-    constexpr int kSteps = 4000;
-    for (int i = 0; i <= kSteps; ++i) {
-        const double d = reach * (2.0 * i / kSteps - 1.0);
-        const double box = pixel_mm > 0 ? std::clamp(d / pixel_mm + 0.5, 0.0, 1.0) : (d > 0 ? 1.0 : d < 0 ? 0.0 : 0.5);
-        sss::Rgb e{0, 0, 0};
+    constexpr int kSteps = 600, kOffsets = 8;
+    const double angles[] = {0.0, std::numbers::pi / 6, std::numbers::pi / 4};
+    std::vector<double> ds;
+    for (int i = 0; i <= kSteps; ++i) ds.push_back(reach * (2.0 * i / kSteps - 1.0));
+    for (int c = 0; c < 3; ++c) m.physical[c].assign(ds.size(), 0.0);
+    for (size_t i = 0; i < ds.size(); ++i)
         for (size_t k = 0; k < profile.gaussians.size(); ++k) {
             if (!unblurred[k]) continue;
-            const double phi = 0.5 * std::erfc(-d / (std::sqrt(2.0 * profile.gaussians[k].variance_mm2)));
-            for (int c = 0; c < 3; ++c) e[c] += profile.gaussians[k].weights[c] * (box - phi);
+            const double phi = 0.5 * std::erfc(-ds[i] / std::sqrt(2.0 * profile.gaussians[k].variance_mm2));
+            for (int c = 0; c < 3; ++c) m.physical[c][i] += profile.gaussians[k].weights[c] * phi;
         }
-        for (int c = 0; c < 3; ++c)
-            if (W[c] > 0) worst[c] = std::max(worst[c], std::abs(e[c]) / W[c]);
+    for (int ai = 0; ai < 3; ++ai) {
+        const double th = angles[ai];
+        const glm::dvec2 n(std::cos(th), std::sin(th)), t(-n.y, n.x);
+        std::vector<double> box;
+        for (double d : ds) box.push_back(footprint_coverage(d, pixel_mm, th, map_texel_mm));
+        m.box.push_back(box);
+        if (texel_mm <= 0) continue;
+        // Texel centres at (offset + (i + 1/2, j + 1/2)) h hold the texel's coverage; the camera pass
+        // interpolates them bilinearly at x = d n + s t (s: a few places along the edge).
+        for (int o = 0; o < kOffsets; ++o) {
+            const glm::dvec2 offset = glm::dvec2(o, (o * 3) % kOffsets) * (texel_mm / kOffsets);
+            const double s_along = texel_mm * 0.37 * o;
+            std::vector<double> tex;
+            for (double d : ds) {
+                const glm::dvec2 x = (d * n + s_along * t - offset) / texel_mm - 0.5;
+                const glm::dvec2 j = glm::floor(x), f = x - j;
+                auto cov = [&](double di, double dj) {
+                    const glm::dvec2 centre = (j + glm::dvec2(di, dj) + 0.5) * texel_mm + offset;
+                    return footprint_coverage(glm::dot(n, centre), texel_mm, th, map_texel_mm);
+                };
+                tex.push_back((1 - f.x) * (1 - f.y) * cov(0, 0) + f.x * (1 - f.y) * cov(1, 0) +
+                              (1 - f.x) * f.y * cov(0, 1) + f.x * f.y * cov(1, 1));
+            }
+            m.texture.push_back(tex);
+            m.box_of.push_back(ai);
+        }
     }
-    return worst;
+    for (size_t k = 0; k < profile.gaussians.size(); ++k)
+        if (unblurred[k])
+            for (int c = 0; c < 3; ++c) m.unblurred[c] += profile.gaussians[k].weights[c];
+    return m;
+}
+
+double edge_error_of(const EdgeModel& m, int c, double texture_weight) {
+    if (m.total[c] <= 0) return 0;
+    const double pixel_weight = m.unblurred[c] - texture_weight;
+    double worst = 0;
+    if (texture_weight > 0) {
+        for (size_t r = 0; r < m.texture.size(); ++r) {
+            const auto& box = m.box[m.box_of[r]];
+            for (size_t i = 0; i < box.size(); ++i)
+                worst = std::max(worst, std::abs(pixel_weight * box[i] + texture_weight * m.texture[r][i] - m.physical[c][i]));
+        }
+    } else {
+        for (const auto& box : m.box)
+            for (size_t i = 0; i < box.size(); ++i)
+                worst = std::max(worst, std::abs(m.unblurred[c] * box[i] - m.physical[c][i]));
+    }
+    return worst / m.total[c];
+}
+
+}  // namespace
+
+sss::Rgb expected_edge_error(const sss::DiffusionProfile& profile, const std::vector<bool>& unblurred, double pixel_mm,
+                             double texel_mm, const sss::Rgb& texture_weight, double map_texel_mm) {
+    const EdgeModel m = edge_model(profile, unblurred, pixel_mm, texel_mm, map_texel_mm);
+    sss::Rgb e{0, 0, 0};
+    for (int c = 0; c < 3; ++c) e[c] = edge_error_of(m, c, texel_mm > 0 ? texture_weight[c] : 0.0);
+    return e;
 }
 
 const char* pass_kind_name(PassKind kind) {
@@ -118,6 +226,17 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         p.writes = {shadow_map_name(slot)};
         p.why = "light " + std::to_string(l) + " casts shadows";
         plan.passes.push_back(p);
+    }
+    // The finest shadow-map texel at the scene (world units), as the renderer's light matrices make
+    // them (directional: 2.1 R across the map; spot/point: the map's width at the scene's centre,
+    // taken as the same), for the edge-error model.
+    double map_texel_world = 0;
+    {
+        const SceneBounds b = scene_bounds(stats);
+        for (int l : plan.shadowed_lights) {
+            const double t = 2.0 * 1.05 * b.radius / scene.lights[l].shadow_map_size;
+            map_texel_world = map_texel_world > 0 ? std::min(map_texel_world, t) : t;
+        }
     }
     std::vector<std::string> shadow_reads;
     for (int s = 0; s < int(plan.shadowed_lights.size()); ++s) shadow_reads.push_back(shadow_map_name(s));
@@ -258,8 +377,31 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             prev = level_name(obj, level);
         }
         // What the unblurred Gaussians cost at a hard shadow edge, against the whole profile's
-        // physical response; a note says when that exceeds the budget and what would meet it.
-        op.edge_error = expected_edge_error(*profile, unblurred, op.pixel_mm);
+        // physical response. Part of their weight may come from the irradiance texture instead of
+        // the pixel: its bilinear lookup of box-filtered texels is a kernel about a texel wide
+        // (variance h^2/4), wider than the pixel's one-pixel box, and the two together follow the
+        // erf sum of Gaussians between those widths more closely than either. Per channel the share
+        // T_c in [0, U_c] (steps of U_c/50) that minimises the expected error is taken, if it gains
+        // at least 0.5 % of the plateau (else the irradiance texture is not needed for it).
+        const EdgeModel model = edge_model(*profile, unblurred, op.pixel_mm, op.texel_mm, map_texel_world / obj.world_units_per_mm);
+        const bool level_slot_free = int(op.levels.size()) < kMaxLevels;
+        for (int c = 0; c < 3; ++c) {
+            const double pixel_only = edge_error_of(model, c, 0.0);
+            double best = pixel_only, best_t = 0;
+            for (int i = 1; level_slot_free && i <= 50; ++i) {
+                const double t = model.unblurred[c] * i / 50.0, e = edge_error_of(model, c, t);
+                if (e < best) best = e, best_t = t;
+            }
+            if (pixel_only - best >= 0.005) {
+                op.texture_weight[c] = best_t;
+                op.unblurred_weight[c] -= best_t;
+            }
+            op.edge_error[c] = op.texture_weight[c] > 0 ? best : pixel_only;
+        }
+        if (op.uses_texture_weight())
+            op.notes.push_back("unblurred Gaussians: " + rgb_str(op.texture_weight) +
+                               " of their weight from the irradiance texture (a kernel ~1 texel wide), " +
+                               rgb_str(op.unblurred_weight) + " from the pixel (one-pixel shadow filter)");
         const double worst_edge = std::max({op.edge_error[0], op.edge_error[1], op.edge_error[2]});
         if (worst_edge > options.edge_error_budget) {
             double sigma_min = 1e30;
@@ -267,13 +409,13 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                 if (unblurred[g]) sigma_min = std::min(sigma_min, std::sqrt(profile->gaussians[g].variance_mm2));
             op.notes.push_back("expected error at a hard shadow edge " + rgb_str(op.edge_error) + " of the plateau exceeds the " +
                                fmt(100 * options.edge_error_budget) + " % budget: Gaussians down to sigma " + fmt(sigma_min) +
-                               " mm are drawn with the camera pass's one-pixel (" + fmt(op.pixel_mm) +
-                               " mm) shadow filter; blurring them needs a texel <= " + fmt(sigma_min) + " mm (irradiance >= " +
+                               " mm are drawn from the pixel (one-pixel shadow filter, " + fmt(op.pixel_mm) +
+                               " mm) and the irradiance texture; blurring them needs a texel <= " + fmt(sigma_min) + " mm (irradiance >= " +
                                std::to_string(ceil_pow2(N * op.texel_mm / sigma_min)) + "^2)");
         }
 
         // The irradiance texture only feeds the chain: without a blurred level it is not needed.
-        if (op.levels.empty()) {
+        if (op.levels.empty() && !op.uses_texture_weight()) {
             plan.left_out.push_back({"irradiance" + tag, "no Gaussian is wider than a texel: all diffuse light is "
                                                          "evaluated at the pixel"});
         } else {
@@ -291,6 +433,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             e.width = e.height = N;
             e.reads = shadow_reads;
             for (int l = 0; l < int(op.levels.size()); ++l) e.reads.push_back(level_name(obj, l));
+            if (op.uses_texture_weight()) e.reads.push_back(irradiance_name(obj));
             e.writes = {exitance_name(obj)};
             e.why = "requested: diffuse exitance in texture space (energy checks, --dump-passes)";
             plan.passes.push_back(e);
@@ -307,6 +450,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         if (!op.texture_space) continue;
         const Object& obj = scene.objects[op.object];
         for (int l = 0; l < int(op.levels.size()); ++l) fin.reads.push_back(level_name(obj, l));
+        if (op.uses_texture_weight()) fin.reads.push_back(irradiance_name(obj));
     }
     fin.writes = {"hdr", "depth"};
     fin.why = options.specular ? "diffuse + specular into linear HDR" : "diffuse only (specular layer off)";
@@ -382,6 +526,7 @@ nlohmann::json FramePlan::to_json() const {
         j["objects"].push_back({{"object", op.object}, {"texture_space", op.texture_space},
                                 {"irradiance_size", op.irradiance_size}, {"texel_mm", op.texel_mm},
                                 {"pixel_mm", op.pixel_mm}, {"unblurred_weight", op.unblurred_weight},
+                                {"texture_weight", op.texture_weight},
                                 {"expected_edge_error", op.edge_error}});
     j["left_out"] = nlohmann::json::array();
     for (const auto& l : left_out) j["left_out"].push_back({{"name", l.name}, {"why", l.why}});

@@ -75,6 +75,12 @@ struct ObjectPlan {
     std::vector<PlannedLevel> levels;
     sss::Rgb unblurred_weight{0, 0, 0};  // weight of the irradiance itself (sub-texel Gaussians)
     sss::Rgb total_reflectance{1, 1, 1}; // sum of all weights (local diffuse uses it)
+    // Share of the unblurred Gaussians' weight taken from the irradiance texture itself (looked up
+    // bilinearly in the camera pass, a kernel one texel wide) instead of from the pixel; the rest
+    // stays in unblurred_weight (see make_frame_plan).
+    sss::Rgb texture_weight{0, 0, 0};
+    bool uses_texture_weight() const { return texture_weight[0] > 0 || texture_weight[1] > 0 || texture_weight[2] > 0; }
+    int camera_level_count() const { return int(levels.size()) + (uses_texture_weight() ? 1 : 0); }
     double pixel_mm = 0;                 // surface width of a pixel at the object's distance
     // Expected largest error at a hard shadow edge, per channel, as a fraction of the plateau:
     // the unblurred Gaussians' share (expected_edge_error).
@@ -102,10 +108,18 @@ struct PlanState {
 // Error of the unblurred Gaussians at a straight, hard shadow edge, per channel, as a fraction of
 // the plateau W_c = sum_k w_kc. Physically the exitance across the edge is
 //   M(d) / W_c = sum_k w_kc Phi(d / sigma_k) / W_c          (all Gaussians; d: distance to the edge)
-// The blurred levels reproduce their terms; the unblurred ones see the camera pass's shadow
-// filter, a box one pixel wide: B(d) = clamp(d / pixel + 1/2, 0, 1). So the expected error is
-//   max_d | sum_{k unblurred} w_kc (B(d) - Phi(d / sigma_k)) | / W_c.
-sss::Rgb expected_edge_error(const sss::DiffusionProfile& profile, const std::vector<bool>& unblurred, double pixel_mm);
+// The blurred levels reproduce their terms. The unblurred ones, of total weight U_c, are drawn
+// from two estimates of the irradiance: the pixel's, whose shadow filter is a box one pixel wide,
+//   B_p(d) = clamp(d / pixel + 1/2, 0, 1),
+// and the irradiance texture's (weight T_c): each texel holds its own coverage (the irradiance
+// pass's one-texel shadow filter), read back by bilinear interpolation, T(d). For edges at 0°,
+// 30° and 45° to the (axis-aligned) pixels and texels and several placements of the texel grid,
+// each footprint seen through the 3 x 3 bilinear taps of the shadow filter on a map of texel
+// map_texel_mm (0: exact coverage):
+//   max | (U_c - T_c) B_p(d) + T_c T(d) - sum_{k unblurred} w_kc Phi(d / sigma_k) | / W_c.
+sss::Rgb expected_edge_error(const sss::DiffusionProfile& profile, const std::vector<bool>& unblurred, double pixel_mm,
+                             double texel_mm = 0, const sss::Rgb& texture_weight = {0, 0, 0},
+                             double map_texel_mm = 0);
 
 FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& stats, const RenderOptions& options,
                           const PlanState& state);

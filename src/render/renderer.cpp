@@ -304,6 +304,8 @@ void Renderer::update_uniforms(const FramePlan& plan) {
         ob.misc = glm::vec4(1.0f / obj.world_units_per_mm, 0, 0, 0);
         ob.unblurred_weight = rgb4(op.texture_space ? op.unblurred_weight : op.total_reflectance);
         for (int k = 0; k < int(op.levels.size()); ++k) ob.level_weight[k] = rgb4(op.levels[k].weight);
+        // The unblurred Gaussians' share read from the irradiance texture: one more camera level.
+        if (op.uses_texture_weight()) ob.level_weight[op.levels.size()] = rgb4(op.texture_weight);
         objects_[oi]->uniforms.write(&ob, sizeof(ob));
     }
 }
@@ -326,7 +328,9 @@ VkDescriptorSet Renderer::object_set(const FramePlan& plan, int oi, bool with_le
     const Object& obj = scene_.objects[oi];
     const bool levels = with_levels && op.texture_space;
     for (int k = 0; k < kMaxLevels; ++k) {
-        VkImageView v = levels && k < int(op.levels.size()) ? image(level_name(obj, k)).view() : P.black->view();
+        VkImageView v = !levels || k >= op.camera_level_count() ? P.black->view()
+                        : k < int(op.levels.size())             ? image(level_name(obj, k)).view()
+                                                                : image(irradiance_name(obj)).view();
         gpu::write_image(ctx_, set, 7, k, v, P.linear_border);
     }
     return set;
@@ -480,7 +484,7 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
             gpu::Image& target = image(pass.writes[0]);
             const bool irr = pass.kind == PassKind::Irradiance, exitance = pass.kind == PassKind::Exitance;
             const ObjectPlan& op = plan.objects[oi];
-            auto sc = exitance ? mesh_spec(oi, true, int(op.levels.size()), true) : mesh_spec(oi, false, 0);
+            auto sc = exitance ? mesh_spec(oi, true, op.camera_level_count(), true) : mesh_spec(oi, false, 0);
             VkPipeline pipe = pipeline_for(std::string(pass_kind_name(pass.kind)) + spec_key(sc), [&] {
                 auto fs = exitance ? spv(final_frag_spv) : irr ? spv(irradiance_frag_spv) : spv(stretch_frag_spv);
                 return mesh_desc(spv(mesh_uv_vert_spv), fs, sc, kColorFormat, false);
@@ -548,7 +552,7 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
             begin_rendering(cmd, &hdr, &depth, {{bg.r, bg.g, bg.b, 1.0f}});
             for (int oi = 0; oi < int(scene_.objects.size()); ++oi) {
                 const ObjectPlan& op = plan.objects[oi];
-                auto sc = mesh_spec(oi, op.texture_space, int(op.levels.size()));
+                auto sc = mesh_spec(oi, op.texture_space, op.camera_level_count());
                 VkPipeline pipe = pipeline_for("final" + spec_key(sc), [&] {
                     return mesh_desc(spv(mesh_camera_vert_spv), spv(final_frag_spv), sc, kColorFormat, true);
                 });

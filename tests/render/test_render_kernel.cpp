@@ -89,8 +89,9 @@ TEST(FramePlanBudget, ExpectedEdgeErrorOfTheUnblurredGaussians) {
     const auto none = render::expected_edge_error(p, {false, false}, 0.1);
     for (int c = 0; c < 3; ++c) EXPECT_EQ(none[c], 0.0);
     const auto step = render::expected_edge_error(p, {true, false}, 1e-9);
-    EXPECT_NEAR(step[0], 0.5 * 0.6, 1e-3);
-    EXPECT_NEAR(step[1], 0.5 * 0.2, 1e-3);
+    // (the plan's d grid has 600 steps over +-6 sigma: its first point beside the edge is 0.02 sigma out)
+    EXPECT_NEAR(step[0], 0.5 * 0.6, 0.006);
+    EXPECT_NEAR(step[1], 0.5 * 0.2, 0.002);
     EXPECT_EQ(step[2], 0.0);
     double gap = 0;
     for (int i = -40000; i <= 40000; ++i) {

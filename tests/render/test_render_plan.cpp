@@ -63,7 +63,7 @@ TEST_F(GpuTest, SceneWithoutShadowsRunsNoShadowPass) {
     expect_runs_exactly_the_plan(r, plan);
 }
 
-TEST_F(GpuTest, SubTexelGaussianIsNotBlurredAndItsWeightJoinsTheUnblurredTerm) {
+TEST_F(GpuTest, SubTexelGaussianIsNotBlurredAndItsWeightJoinsTheUnblurredTerms) {
     const auto scene = scene::default_scene();
     const auto& profile = *scene.objects[0].material.profile;
     render::Renderer r(context(), scene);
@@ -84,7 +84,12 @@ TEST_F(GpuTest, SubTexelGaussianIsNotBlurredAndItsWeightJoinsTheUnblurredTerm) {
             ++blurred;
         }
     }
-    for (int c = 0; c < 3; ++c) EXPECT_DOUBLE_EQ(op.unblurred_weight[c], expected[c]);
+    // Their weight is drawn from the pixel and (a share the plan picks) the irradiance texture.
+    for (int c = 0; c < 3; ++c) {
+        EXPECT_NEAR(op.unblurred_weight[c] + op.texture_weight[c], expected[c], 1e-12);
+        EXPECT_GE(op.texture_weight[c], 0.0);
+        EXPECT_GE(op.unblurred_weight[c], -1e-12);
+    }
     EXPECT_EQ(int(op.levels.size()), blurred);
     for (const auto& lv : op.levels) EXPECT_NE(lv.gaussian, 0);
     const auto blur_passes = std::count_if(plan.passes.begin(), plan.passes.end(),

@@ -279,11 +279,12 @@ sss::DiffusionProfile narrowest_01mm_profile() {
 
 }  // namespace
 
-// Issue 8 asks for 3 % of the plateau here. That does not hold yet: the Gaussians narrower than a
-// texel are drawn through the camera pass's one-pixel shadow filter, not blurred (measured 8 /
-// 21 / 25 % for GPU Gems 3). What is checked: the error the plan states in --explain is what
-// the frame shows (within 1 % of the plateau, never more), so the statement can be relied on, and
-// a profile the plan blurs whole (sigma 1-4 mm) is within the 3 %.
+// Issue 8 asks for 3 % of the plateau here. That does not hold yet for skin: the Gaussians
+// narrower than a texel are drawn from the pixel (one-pixel shadow filter) and the irradiance
+// texture (about one texel wide), not diffused at their own widths (measured up to 3.5 / 8.3 /
+// 10.3 % for GPU Gems 3; 8.3 / 21.5 / 25.9 % from the pixel alone). What is checked: the frame errs no
+// more than the plan states in --explain, so the statement can be relied on, and a profile the
+// plan blurs whole (sigma 1-4 mm) is within the 3 %.
 TEST_F(GpuTest, ShadowEdgesAgainstThePhysicalErfSumAtThePlansSize) {
     for (const auto& [profile, name] : {std::pair{gpugems3_profile(), "GPU Gems 3"},
                                         std::pair{narrowest_01mm_profile(), "narrowest 0.1 mm"},
@@ -292,11 +293,10 @@ TEST_F(GpuTest, ShadowEdgesAgainstThePhysicalErfSumAtThePlansSize) {
             sss::Rgb expected;
             const auto err = physical_edge_error(profile, deg, name, expected);
             for (int c = 0; c < 3; ++c) {
-                // The plan's figure is for an edge along a pixel axis; a diagonal edge sees the
-                // one-pixel box wider (tent-like) and errs less. Either way no more than stated.
-                EXPECT_LT(err[c], expected[c] + 0.01) << name << ", edge at " << deg << " deg, channel " << c;
-                if (deg == 0.0 || deg == 90.0)
-                    EXPECT_NEAR(err[c], expected[c], 0.01) << name << ", edge at " << deg << " deg, channel " << c;
+                // The plan's figure is its worst case over edges at 0, 30 and 45° and eight
+                // placements of the texel grid (frame_plan.cpp edge_model): an upper bound, with
+                // 1.5 % of the plateau for the placements it does not sample.
+                EXPECT_LT(err[c], expected[c] + 0.015) << name << ", edge at " << deg << " deg, channel " << c;
                 if (expected[c] == 0) EXPECT_LT(err[c], 0.03) << name << ", edge at " << deg << " deg, channel " << c;
             }
         }
