@@ -116,8 +116,13 @@ vec3 light_direction(int i, vec3 P) {
     return int(light.color.w) == 0 ? -normalize(light.direction.xyz) : normalize(light.position.xyz - P);
 }
 
-// Shadow taps per axis of the footprint filter (shadow_visibility).
+// Shadow taps per axis of the footprint filter (shadow_visibility): 3 in the camera pass, 2 in
+// the irradiance pass (irradiance.frag defines it first; its texels feed blurs and the texture
+// share, and its cost is per texel of a 1024^2 or larger atlas). frame_plan.cpp's edge model
+// follows the same counts.
+#ifndef SHADOW_TAPS
 #define SHADOW_TAPS 3
+#endif
 
 // Fraction of the sample's footprint that light i reaches (percentage-closer filtering). The
 // footprint is a parallelogram in world units spanned by fx, fy: one irradiance texel in the

@@ -3,6 +3,7 @@
 // Irradiance entering the medium, in texture space, times the pre-scatter albedo. Alpha is
 // coverage: empty texels stay (0, 0, 0, 0) and every later lookup divides by alpha, so blurs
 // near chart borders renormalise instead of pulling in black.
+#define SHADOW_TAPS 2
 #include "common.glsl"
 
 layout(location = 0) in vec3 in_world;

@@ -84,22 +84,22 @@ double square_coverage(double delta, double side, double angle) {
     return 1.0 - y * y / (2 * a * b);
 }
 
-// What a footprint's shadow filter (shaders/common.glsl shadow_visibility) sees of the edge: 3 x 3
-// taps at the centres of the footprint's sub-cells (each axis capped at 12 map texels), each a
-// bilinear compare, i.e. a tent of one map texel's half-width. Without a shadow map (map_texel 0)
-// the footprint's exact coverage.
-double footprint_coverage(double delta, double side, double angle, double map_texel) {
+// What a footprint's shadow filter (shaders/common.glsl shadow_visibility) sees of the edge: taps
+// x taps at the centres of the footprint's sub-cells (each axis capped at 4 taps map texels; 3 in
+// the camera pass, 2 in the irradiance pass), each a bilinear compare, i.e. a tent of one map
+// texel's half-width. Without a shadow map (map_texel 0) the footprint's exact coverage.
+double footprint_coverage(double delta, double side, double angle, double map_texel, int taps) {
     if (map_texel <= 0) return square_coverage(delta, side, angle);
-    side = std::min(side, 12.0 * map_texel);
-    const double cx = std::cos(angle), sy = std::sin(angle);
+    side = std::min(side, 4.0 * taps * map_texel);
+    const double cx = std::cos(angle), sy = std::sin(angle), mid = 0.5 * (taps - 1);
     double sum = 0;
-    for (int b = -1; b <= 1; ++b)
-        for (int a = -1; a <= 1; ++a) {
-            const double x = delta + (a * cx + b * sy) * side / 3.0;
+    for (int b = 0; b < taps; ++b)
+        for (int a = 0; a < taps; ++a) {
+            const double x = delta + ((a - mid) * cx + (b - mid) * sy) * side / taps;
             const double u = std::clamp(x / map_texel, -1.0, 1.0);  // tent CDF of half-width map_texel
             sum += u < 0 ? 0.5 * (1 + u) * (1 + u) : 1 - 0.5 * (1 - u) * (1 - u);
         }
-    return sum / 9.0;
+    return sum / (taps * taps);
 }
 
 EdgeModel edge_model(const sss::DiffusionProfile& profile, const std::vector<bool>& unblurred, double pixel_mm,
@@ -125,7 +125,7 @@ EdgeModel edge_model(const sss::DiffusionProfile& profile, const std::vector<boo
         const double th = angles[ai];
         const glm::dvec2 n(std::cos(th), std::sin(th)), t(-n.y, n.x);
         std::vector<double> box;
-        for (double d : ds) box.push_back(footprint_coverage(d, pixel_mm, th, map_texel_mm));
+        for (double d : ds) box.push_back(footprint_coverage(d, pixel_mm, th, map_texel_mm, 3));
         m.box.push_back(box);
         if (texel_mm <= 0) continue;
         // Texel centres at (offset + (i + 1/2, j + 1/2)) h hold the texel's coverage; the camera pass
@@ -139,7 +139,7 @@ EdgeModel edge_model(const sss::DiffusionProfile& profile, const std::vector<boo
                 const glm::dvec2 j = glm::floor(x), f = x - j;
                 auto cov = [&](double di, double dj) {
                     const glm::dvec2 centre = (j + glm::dvec2(di, dj) + 0.5) * texel_mm + offset;
-                    return footprint_coverage(glm::dot(n, centre), texel_mm, th, map_texel_mm);
+                    return footprint_coverage(glm::dot(n, centre), texel_mm, th, map_texel_mm, 2);
                 };
                 tex.push_back((1 - f.x) * (1 - f.y) * cov(0, 0) + f.x * (1 - f.y) * cov(1, 0) +
                               (1 - f.x) * f.y * cov(0, 1) + f.x * f.y * cov(1, 1));

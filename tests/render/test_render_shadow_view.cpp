@@ -281,8 +281,8 @@ sss::DiffusionProfile narrowest_01mm_profile() {
 
 // Issue 8 asks for 3 % of the plateau here. That does not hold yet for skin: the Gaussians
 // narrower than a texel are drawn from the pixel (one-pixel shadow filter) and the irradiance
-// texture (about one texel wide), not diffused at their own widths (measured up to 3.5 / 8.3 /
-// 10.3 % for GPU Gems 3; 8.3 / 21.5 / 25.9 % from the pixel alone). What is checked: the frame errs no
+// texture (about one texel wide), not diffused at their own widths (measured up to 4.3 / 10.4 /
+// 12.8 % for GPU Gems 3; 8.3 / 21.5 / 25.9 % from the pixel alone). What is checked: the frame errs no
 // more than the plan states in --explain, so the statement can be relied on, and a profile the
 // plan blurs whole (sigma 1-4 mm) is within the 3 %.
 TEST_F(GpuTest, ShadowEdgesAgainstThePhysicalErfSumAtThePlansSize) {
