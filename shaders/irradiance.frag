@@ -3,6 +3,7 @@
 // Irradiance entering the medium, in texture space, times the pre-scatter albedo. Alpha is
 // coverage: empty texels stay (0, 0, 0, 0) and every later lookup divides by alpha, so blurs
 // near chart borders renormalise instead of pulling in black.
+#define SHADOW_TAPS 2
 #include "common.glsl"
 
 layout(location = 0) in vec3 in_world;
@@ -13,6 +14,7 @@ layout(location = 0) out vec4 out_irradiance;
 
 void main() {
     vec3 Ng = normalize(in_normal);
+    PREPARE_SHADOWS(in_world, Ng);  // filtered over one irradiance texel
     vec3 N = shading_normal(in_normal, in_tangent, in_uv);
     float s = specular_scale(in_uv);
     vec3 E = transmitted_irradiance(in_world, N, Ng, s);

@@ -128,7 +128,7 @@ struct Renderer::Pipelines {
     gpu::Unique<VkPipelineLayout> mesh_layout, post_layout, shadow_layout;
     std::map<std::string, gpu::Unique<VkPipeline>> cache;
     gpu::Unique<VkDescriptorPool> pool;
-    gpu::Unique<VkSampler> linear_clamp, linear_border, nearest_clamp, shadow_compare, shadow_compare_nearest, linear_repeat;
+    gpu::Unique<VkSampler> linear_clamp, linear_border, nearest_clamp, shadow_compare, linear_repeat;
     std::unique_ptr<gpu::Image> white, black, depth_one;
     gpu::Buffer frame_uniforms, taps;
 };
@@ -172,7 +172,6 @@ Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
     p->linear_border = gpu::make_sampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER);
     p->nearest_clamp = gpu::make_sampler(ctx, VK_FILTER_NEAREST, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE);
     p->shadow_compare = gpu::make_sampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER, true);
-    p->shadow_compare_nearest = gpu::make_sampler(ctx, VK_FILTER_NEAREST, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER, true);
     p->linear_repeat = gpu::make_sampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_REPEAT);
 
     const uint8_t white[4] = {255, 255, 255, 255};
@@ -275,7 +274,10 @@ void Renderer::update_uniforms(const FramePlan& plan) {
     light_clip_.assign(scene_.lights.size(), glm::mat4(1.0f));
     FrameBlock f{};
     f.view_proj = camera_view_proj(cam, b, o.width, o.height);
-    f.camera_position = glm::vec4(cam.position, 1);
+    // Orthographic: every view ray is parallel, so V is the camera's direction, not the way to
+    // its position (which would make Fresnel and specular depend on where the camera sits).
+    f.camera_position = cam.orthographic ? glm::vec4(glm::normalize(cam.position - cam.target), 0)
+                                         : glm::vec4(cam.position, 1);
     f.ambient = glm::vec4(scene_.ambient, 0);
     f.counts = glm::ivec4(int(scene_.lights.size()), 0, 0, 0);
     for (int l = 0; l < int(scene_.lights.size()); ++l) {
@@ -291,7 +293,7 @@ void Renderer::update_uniforms(const FramePlan& plan) {
         if (slot >= 0) {
             auto [m, texel] = light_matrix(light, b, l);
             d.shadow_matrix = light_clip_[l] = m;
-            d.params.y = 1.5f * texel;  // normal offset against shadow acne
+            d.params.y = texel;  // PCF tap spacing and the acne bias along L (shaders/common.glsl)
         }
     }
     pipelines_->frame_uniforms.write(&f, sizeof(f));
@@ -313,6 +315,8 @@ void Renderer::update_uniforms(const FramePlan& plan) {
         ob.unblurred_weight = rgb4(op.texture_space ? op.unblurred_weight : op.total_reflectance);
         for (int k = 0; k < int(op.levels.size()); ++k) ob.level_weight[k] = rgb4(op.levels[k].weight);
         for (int j = 0; j < kExitBins; ++j) ob.exit_factor[j] = exit_factor_[oi][j];
+        // The unblurred Gaussians' share read from the irradiance texture: one more camera level.
+        if (op.uses_texture_weight()) ob.level_weight[op.levels.size()] = rgb4(op.texture_weight);
         objects_[oi]->uniforms.write(&ob, sizeof(ob));
     }
 }
@@ -328,14 +332,16 @@ VkDescriptorSet Renderer::object_set(const FramePlan& plan, int oi, bool with_le
     gpu::write_image(ctx_, set, 4, 0, (g.specular ? g.specular : P.white)->view(), P.linear_repeat);
     for (int s = 0; s < kMaxLights; ++s) {
         VkImageView v = s < int(plan.shadowed_lights.size()) ? image(shadow_map_name(s)).view() : P.depth_one->view();
-        // The irradiance only feeds blurs at least a texel wide: 2x2 PCF there is wasted work.
-        gpu::write_image(ctx_, set, 5, s, v, with_levels ? P.shadow_compare : P.shadow_compare_nearest);
+        // Both passes filter over their footprint with bilinear compares (shadow_visibility).
+        gpu::write_image(ctx_, set, 5, s, v, P.shadow_compare);
     }
     const ObjectPlan& op = plan.objects[oi];
     const Object& obj = scene_.objects[oi];
     const bool levels = with_levels && op.texture_space;
     for (int k = 0; k < kMaxLevels; ++k) {
-        VkImageView v = levels && k < int(op.levels.size()) ? image(level_name(obj, k)).view() : P.black->view();
+        VkImageView v = !levels || k >= op.camera_level_count() ? P.black->view()
+                        : k < int(op.levels.size())             ? image(level_name(obj, k)).view()
+                                                                : image(irradiance_name(obj)).view();
         gpu::write_image(ctx_, set, 7, k, v, P.linear_border);
     }
     return set;
@@ -489,7 +495,7 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
             gpu::Image& target = image(pass.writes[0]);
             const bool irr = pass.kind == PassKind::Irradiance, exitance = pass.kind == PassKind::Exitance;
             const ObjectPlan& op = plan.objects[oi];
-            auto sc = exitance ? mesh_spec(oi, true, int(op.levels.size()), true) : mesh_spec(oi, false, 0);
+            auto sc = exitance ? mesh_spec(oi, true, op.camera_level_count(), true) : mesh_spec(oi, false, 0);
             VkPipeline pipe = pipeline_for(std::string(pass_kind_name(pass.kind)) + spec_key(sc), [&] {
                 auto fs = exitance ? spv(final_frag_spv) : irr ? spv(irradiance_frag_spv) : spv(stretch_frag_spv);
                 return mesh_desc(spv(mesh_uv_vert_spv), fs, sc, kColorFormat, false);
@@ -557,7 +563,7 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
             begin_rendering(cmd, &hdr, &depth, {{bg.r, bg.g, bg.b, 1.0f}});
             for (int oi = 0; oi < int(scene_.objects.size()); ++oi) {
                 const ObjectPlan& op = plan.objects[oi];
-                auto sc = mesh_spec(oi, op.texture_space, int(op.levels.size()));
+                auto sc = mesh_spec(oi, op.texture_space, op.camera_level_count());
                 VkPipeline pipe = pipeline_for("final" + spec_key(sc), [&] {
                     return mesh_desc(spv(mesh_camera_vert_spv), spv(final_frag_spv), sc, kColorFormat, true);
                 });
