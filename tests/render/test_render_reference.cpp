@@ -51,8 +51,8 @@ TEST_F(ReferenceComparison, SphereWithinTwoPercentOfBrute) {
     EXPECT_LT(c.worst_relative_rms(), 0.02);
 }
 
-// The bust is NOT within 2 % relative RMS of brute (default scene, transport-fitted skin1:
-// 6.0 / 4.4 / 5.2 %, p95 11.4 / 4.4 / 2.4 % at 320x180). Where (docs/reference.md has the heat
+// The bust is NOT within 2 % relative RMS of brute (default scene, transport-fitted skin1,
+// filtered shadows: 5.9 / 3.9 / 4.1 %, p95 10.8 / 4.0 / 1.9 % at 320x180). Where (docs/reference.md has the heat
 // map): the ear and the shadowed side of the nose, where the reference carries red light through
 // the thin parts (R of the 3-D distance; skin1's red reaches 25 mm) and texture space, which
 // spreads light only along the surface, cannot (transmission, issue 10); and shadow-map edges
