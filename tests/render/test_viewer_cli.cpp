@@ -22,6 +22,15 @@ const std::string kXvfb = "xvfb-run -a -s \"-screen 0 1024x768x24\" ";
 
 bool have_xvfb() { return skin_test::run_command("command -v xvfb-run").exit_code == 0; }
 
+// Runs a command under xvfb-run. The wrapper's own complaint when its temporary directory is
+// already gone at cleanup (seen under heavy parallel load) is not the program's output: drop it.
+skin_test::ProcessResult run_xvfb(const std::string& command) {
+    skin_test::ProcessResult r = skin_test::run_command(kXvfb + command);
+    const std::string noise = "xvfb-run: error: problem while cleaning up temporary directory\n";
+    for (size_t at; (at = r.output.find(noise)) != std::string::npos;) r.output.erase(at, noise.size());
+    return r;
+}
+
 fs::path out_dir() {
     const fs::path d = fs::path(SKIN_TEST_OUTPUT) / "viewer";
     fs::create_directories(d);
@@ -54,7 +63,7 @@ TEST(Viewer, ScreenshotMatchesCapture) {
     REQUIRE_XVFB();
     const fs::path a = out_dir() / "view-320x240.png", b = out_dir() / "capture-320x240.png";
     fs::remove(a), fs::remove(b);
-    const auto v = skin_test::run_command(kXvfb + kView + " --validation --size 320x240 --frames 5 --screenshot " + quoted(a));
+    const auto v = run_xvfb(kView + " --validation --size 320x240 --frames 5 --screenshot " + quoted(a));
     ASSERT_EQ(v.exit_code, 0) << v.output;
     EXPECT_FALSE(mentions_validation(v.output)) << v.output;
     const auto c = skin_test::run_command(kCapture + " --validation --size 320x240 --out " + quoted(b));
@@ -87,7 +96,7 @@ TEST(Viewer, ScriptedResizeKeepsRendering) {
     REQUIRE_XVFB();
     const fs::path a = out_dir() / "view-resized.png";
     fs::remove(a);
-    const auto v = skin_test::run_command(kXvfb + kView +
+    const auto v = run_xvfb(kView +
                                           " --validation --size 320x240 --frames 8 --resize-at 3:400x300"
                                           " --resize-at 6:256x192 --screenshot " + quoted(a));
     ASSERT_EQ(v.exit_code, 0) << v.output;
@@ -105,7 +114,7 @@ TEST(Viewer, UiIsDrawnOverTheFrame) {
     REQUIRE_XVFB();
     const fs::path frame = out_dir() / "ui-frame.png", window = out_dir() / "ui-window.png";
     fs::remove(frame), fs::remove(window);
-    const auto v = skin_test::run_command(kXvfb + kView + " --validation --size 640x360 --frames 3 --screenshot " +
+    const auto v = run_xvfb(kView + " --validation --size 640x360 --frames 3 --screenshot " +
                                           quoted(frame) + " --ui-screenshot " + quoted(window));
     ASSERT_EQ(v.exit_code, 0) << v.output;
     EXPECT_FALSE(mentions_validation(v.output)) << v.output;
@@ -135,7 +144,7 @@ TEST(Viewer, IntermediateViewDraws) {
     REQUIRE_XVFB();
     const fs::path window = out_dir() / "view-irradiance.png";
     fs::remove(window);
-    const auto v = skin_test::run_command(kXvfb + kView + " --validation --size 320x240 --frames 3 --no-vsync"
+    const auto v = run_xvfb(kView + " --validation --size 320x240 --frames 3 --no-vsync"
                                                           " --view 'irradiance[bust]' --ui-screenshot " + quoted(window));
     ASSERT_EQ(v.exit_code, 0) << v.output;
     EXPECT_FALSE(mentions_validation(v.output)) << v.output;
@@ -154,7 +163,7 @@ TEST(Viewer, NoDisplayIsAOneLineError) {
 // A display but no Vulkan driver that can present: a one-line error and a non-zero exit.
 TEST(Viewer, NoPresentationDeviceIsAOneLineError) {
     REQUIRE_XVFB();
-    const auto v = skin_test::run_command(kXvfb + "env VK_ICD_FILENAMES=/nonexistent/icd.json VK_DRIVER_FILES=/nonexistent/icd.json " +
+    const auto v = run_xvfb("env VK_ICD_FILENAMES=/nonexistent/icd.json VK_DRIVER_FILES=/nonexistent/icd.json " +
                                           kView + " --frames 1");
     EXPECT_NE(v.exit_code, 0);
     EXPECT_EQ(line_count(v.output), 1) << v.output;
@@ -165,16 +174,16 @@ TEST(Viewer, NoPresentationDeviceIsAOneLineError) {
 // rebuild): the plan has exactly the reduced number of Gaussians, or none without a profile.
 TEST(Viewer, ProfileAndGaussianCountEdits) {
     REQUIRE_XVFB();
-    const auto three = skin_test::run_command(kXvfb + kView + " --validation --size 320x240 --frames 2 --no-ui --explain"
+    const auto three = run_xvfb(kView + " --validation --size 320x240 --frames 2 --no-ui --explain"
                                                               " --profile skin-gpugems3.json --gaussians 3");
     ASSERT_EQ(three.exit_code, 0) << three.output;
     EXPECT_FALSE(mentions_validation(three.output)) << three.output;
     EXPECT_NE(three.output.find("gaussian 2 "), std::string::npos) << three.output;
     EXPECT_EQ(three.output.find("gaussian 3 "), std::string::npos) << three.output;
-    const auto none = skin_test::run_command(kXvfb + kView + " --validation --size 320x240 --frames 2 --no-ui --explain --profile none");
+    const auto none = run_xvfb(kView + " --validation --size 320x240 --frames 2 --no-ui --explain --profile none");
     ASSERT_EQ(none.exit_code, 0) << none.output;
     EXPECT_EQ(none.output.find("run  irradiance"), std::string::npos) << none.output;
-    const auto bad = skin_test::run_command(kXvfb + kView + " --size 320x240 --frames 1 --profile no-such.json");
+    const auto bad = run_xvfb(kView + " --size 320x240 --frames 1 --profile no-such.json");
     EXPECT_NE(bad.exit_code, 0);
     EXPECT_EQ(line_count(bad.output), 1) << bad.output;
 }
