@@ -10,6 +10,24 @@ endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
 
+# Hardening builds (README "Hardening"), each in a build directory of its own:
+#   SKIN_SANITIZE: AddressSanitizer + UndefinedBehaviorSanitizer over everything (tools/test.sh --sanitize,
+#                  build-sanitize/); any UB report aborts the process, so a test with one fails.
+#   SKIN_FUZZ:     the same sanitizers plus libFuzzer coverage, and the fuzz targets of tests/fuzz
+#                  (clang only; tools/fuzz.sh, build-fuzz/).
+option(SKIN_SANITIZE "build with -fsanitize=address,undefined" OFF)
+option(SKIN_FUZZ "build the libFuzzer targets (clang)" OFF)
+if(SKIN_SANITIZE OR SKIN_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(SKIN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SKIN_FUZZ needs clang (configure with -DCMAKE_CXX_COMPILER=clang++-14)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 find_package(Vulkan REQUIRED)
 find_package(glm CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)

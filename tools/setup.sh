@@ -8,6 +8,7 @@ packages=(
   libglfw3-dev libglm-dev libtinygltf-dev libopenimageio-dev openimageio-tools
   libgtest-dev nlohmann-json3-dev libcli11-dev libeigen3-dev libtbb-dev
   libimgui-dev xvfb xauth python3 python3-matplotlib python3-numpy
+  clang-14 libclang-rt-14-dev   # tools/test.sh --sanitize, tools/fuzz.sh (ASan, UBSan, libFuzzer)
 )
 missing=()
 for p in "${packages[@]}"; do

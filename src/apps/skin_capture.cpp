@@ -5,11 +5,11 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
-#include <regex>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "cli/cli.h"
 #include "gpu/context.h"
 #include "scene/image_io.h"
 #include "render/renderer.h"
@@ -53,18 +53,13 @@ int main(int argc, char** argv) {
     app.add_flag("--validation", validation, "enable VK_LAYER_KHRONOS_validation; any message fails the run (exit 2)");
     app.add_flag("--no-stretch-correction", no_stretch, "blur with one constant mm-per-uv (for comparison)");
     app.add_flag("--no-specular", no_specular, "leave out the specular layer");
-    app.add_option("--exposure", exposure, "exposure multiplier before tone mapping")->capture_default_str();
+    app.add_option("--exposure", exposure, "exposure multiplier before tone mapping")->check(cli::PositiveFinite)->capture_default_str();
     app.add_flag("--bench-floor", floor, "add a texelFetch copy of the irradiance texture (benchmark floor)");
-    CLI11_PARSE(app, argc, argv);
+    if (const auto rc = cli::parse(app, argc, argv, "skin-capture")) return *rc;
 
     try {
         render::RenderOptions options;
-        std::smatch m;
-        if (!std::regex_match(size, m, std::regex(R"((\d+)x(\d+))")) || std::stoul(m[1]) == 0 || std::stoul(m[2]) == 0 ||
-            std::stoul(m[1]) > 16384 || std::stoul(m[2]) > 16384)
-            throw std::runtime_error("--size: expected WxH with 1..16384, got '" + size + "'");
-        options.width = uint32_t(std::stoul(m[1]));
-        options.height = uint32_t(std::stoul(m[2]));
+        std::tie(options.width, options.height) = cli::parse_size(size, "--size");
         options.method = method == "off" ? render::Method::Off : render::Method::TextureSpace;
         if (irradiance_size && (irradiance_size & (irradiance_size - 1) || irradiance_size < 16 || irradiance_size > 8192))
             throw std::runtime_error("--irradiance-size: expected a power of two in 16..8192, got " +
@@ -137,7 +132,7 @@ int main(int argc, char** argv) {
         }
         return 0;
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "skin-capture: error: %s\n", e.what());
+        cli::print_error("skin-capture", e.what());
         return 1;
     }
 }

@@ -11,7 +11,6 @@
 #include <map>
 #include <memory>
 #include <optional>
-#include <regex>
 #include <string>
 #include <utility>
 #include <vector>
@@ -27,6 +26,7 @@
 #include "apps/viewer/orbit.h"
 #include "apps/viewer/profile_reduce.h"
 #include "gpu/check.h"
+#include "cli/cli.h"
 #include "gpu/context.h"
 #include "gpu/resources.h"
 #include "gpu/swapchain.h"
@@ -42,11 +42,8 @@ namespace {
 std::string g_glfw_error;  // last GLFW error, folded into our one-line messages
 
 VkExtent2D parse_size(const std::string& s, const char* flag) {
-    std::smatch m;
-    if (!std::regex_match(s, m, std::regex(R"((\d+)x(\d+))")) || std::stoul(m[1]) == 0 || std::stoul(m[2]) == 0 ||
-        std::stoul(m[1]) > 16384 || std::stoul(m[2]) > 16384)
-        throw std::runtime_error(std::string(flag) + ": expected WxH with 1..16384, got '" + s + "'");
-    return {uint32_t(std::stoul(m[1])), uint32_t(std::stoul(m[2]))};
+    const auto [w, h] = cli::parse_size(s, flag);
+    return {w, h};
 }
 
 struct ScriptedResize {
@@ -59,11 +56,9 @@ ScriptedResize parse_resize(const std::string& s) {
     if (colon == std::string::npos || colon == 0)
         throw std::runtime_error("--resize-at: expected FRAME:WxH, got '" + s + "'");
     ScriptedResize r;
-    try {
-        r.frame = std::stoi(s.substr(0, colon));
-    } catch (const std::exception&) {
-        throw std::runtime_error("--resize-at: expected FRAME:WxH, got '" + s + "'");
-    }
+    const auto frame = cli::parse_int(std::string_view(s).substr(0, colon), 0, 1000000);
+    if (!frame) throw std::runtime_error("--resize-at: expected FRAME:WxH with FRAME in 0..1000000, got '" + s + "'");
+    r.frame = int(*frame);
     r.size = parse_size(s.substr(colon + 1), "--resize-at");
     return r;
 }
@@ -884,7 +879,7 @@ int main(int argc, char** argv) {
     app.add_option("--size", size, "window size WxH (default 1280x720)");
     app.add_option("--method", o.method, "texture | off")->check(CLI::IsMember({"texture", "off"}))->capture_default_str();
     app.add_option("--irradiance-size", o.irradiance_size, "pin the irradiance texture size (power of two; 0 = auto)");
-    app.add_option("--exposure", o.exposure, "exposure multiplier before tone mapping")->capture_default_str();
+    app.add_option("--exposure", o.exposure, "exposure multiplier before tone mapping")->check(cli::PositiveFinite)->capture_default_str();
     app.add_option("--device", o.device, "Vulkan device: gpu | cpu | index | name substring");
     app.add_flag("--validation", o.validation, "enable VK_LAYER_KHRONOS_validation; any message fails the run (exit 2)");
     app.add_flag("--no-vsync", no_vsync, "present with MAILBOX (or IMMEDIATE) instead of FIFO");
@@ -898,7 +893,7 @@ int main(int argc, char** argv) {
     app.add_option("--profile", o.profile, "start with this profile of the picker (a file name, or 'none')");
     app.add_option("--gaussians", o.gaussians, "start with this many Gaussians (neighbours merged)")->check(CLI::Range(1, 64));
     app.add_option("--profile-dir", o.profile_dir, "more diffusion profiles (*.json) for the profile picker");
-    CLI11_PARSE(app, argc, argv);
+    if (const auto rc = cli::parse(app, argc, argv, "skin-view")) return *rc;
 
     try {
         o.vsync = !no_vsync;
@@ -955,7 +950,7 @@ int main(int argc, char** argv) {
         }
         return 0;
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "skin-view: error: %s\n", e.what());
+        cli::print_error("skin-view", e.what());
         return 1;
     }
 }

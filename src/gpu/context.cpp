@@ -189,9 +189,11 @@ void Context::pick_physical_device(const ContextOptions& options) {
     } else if (want == "cpu") {
         for (const auto& c : usable)
             if (c.props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU) { chosen = &c; break; }
-    } else if (std::all_of(want.begin(), want.end(), ::isdigit)) {
+    } else if (std::all_of(want.begin(), want.end(), [](unsigned char ch) { return std::isdigit(ch) != 0; })) {
+        // Any number of digits: an index too large for an int simply matches no device.
+        const std::string digits = want.substr(std::min(want.find_first_not_of('0'), want.size()));
         for (const auto& c : usable)
-            if (c.index == std::stoi(want)) { chosen = &c; break; }
+            if (digits.size() <= 9 && c.index == (digits.empty() ? 0 : std::atoi(digits.c_str()))) { chosen = &c; break; }
     } else {
         for (const auto& c : usable)
             if (lower(c.props.deviceName).find(want) != std::string::npos) { chosen = &c; break; }
@@ -281,6 +283,14 @@ void Context::submit_and_wait(const std::function<void(VkCommandBuffer)>& record
     submit.pCommandBuffers = &raw;
     VK_CHECK(vkQueueSubmit(queue_, 1, &submit, fence));
     VK_CHECK(vkWaitForFences(device_, 1, &fence_raw, VK_TRUE, UINT64_MAX));
+}
+
+VkDeviceSize Context::largest_device_local_heap() const {
+    VkDeviceSize best = 0;
+    for (uint32_t i = 0; i < memory_properties_.memoryHeapCount; ++i)
+        if (memory_properties_.memoryHeaps[i].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
+            best = std::max(best, memory_properties_.memoryHeaps[i].size);
+    return best;
 }
 
 }  // namespace gpu

@@ -38,6 +38,9 @@ public:
     VkQueue queue() const { return queue_; }
     uint32_t queue_family() const { return queue_family_; }
     const VkPhysicalDeviceProperties& properties() const { return properties_; }
+    const VkPhysicalDeviceMemoryProperties& memory_properties() const { return memory_properties_; }
+    // Size of the largest device-local memory heap (what big images are allocated from).
+    VkDeviceSize largest_device_local_heap() const;
     std::string device_name() const { return properties_.deviceName; }
     bool timestamps_supported() const { return timestamps_supported_; }
 

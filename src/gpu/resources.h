@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -21,10 +22,21 @@ public:
     VkDeviceSize size() const { return size_; }
     void* mapped() const { return mapped_; }  // host-visible buffers only (persistently mapped)
     void write(const void* data, VkDeviceSize bytes, VkDeviceSize offset = 0);
+    Buffer(Buffer&&) noexcept = default;
+    // Destroys the buffer before its memory, then takes `o` (member-wise assignment would free the
+    // old memory while the old buffer still references it).
+    Buffer& operator=(Buffer&& o) noexcept {
+        if (this != &o) {
+            std::destroy_at(this);
+            std::construct_at(this, std::move(o));
+        }
+        return *this;
+    }
 
 private:
-    Unique<VkBuffer> buffer_;
+    // Members are destroyed in reverse order: the buffer goes before the memory bound to it.
     Unique<VkDeviceMemory> memory_;
+    Unique<VkBuffer> buffer_;
     VkDeviceSize size_ = 0;
     void* mapped_ = nullptr;
 };
@@ -51,11 +63,20 @@ public:
     // Records a barrier to `layout` for the given use (no-op when already there for a read).
     void transition(VkCommandBuffer cmd, VkImageLayout layout, VkPipelineStageFlags2 stage, VkAccessFlags2 access);
     VkImageLayout layout() const { return layout_; }
+    Image(Image&&) noexcept = default;
+    Image& operator=(Image&& o) noexcept {  // view, image, then memory (see Buffer)
+        if (this != &o) {
+            std::destroy_at(this);
+            std::construct_at(this, std::move(o));
+        }
+        return *this;
+    }
 
 private:
     ImageDesc desc_;
-    Unique<VkImage> image_;
+    // Destroyed in reverse order: view, image, then the memory bound to the image.
     Unique<VkDeviceMemory> memory_;
+    Unique<VkImage> image_;
     Unique<VkImageView> view_;
     VkImageLayout layout_ = VK_IMAGE_LAYOUT_UNDEFINED;
     VkPipelineStageFlags2 stage_ = VK_PIPELINE_STAGE_2_NONE;

@@ -34,8 +34,9 @@ double sampled_variance(double s, const std::vector<double>& x) {
 std::vector<BlurTap> make_blur_taps(double variance_mm2, double spacing_mm, int max_half_taps,
                                     double half_width_sigmas, bool half_offset) {
     const double sigma = std::sqrt(variance_mm2);
-    int n = std::clamp(int(std::ceil(half_width_sigmas * sigma / spacing_mm - (half_offset ? 0.5 : 0.0))), 1,
-                       max_half_taps);
+    // Clamped as a double first: a huge or NaN ratio must not reach the int conversion (UB).
+    const double want = std::ceil(half_width_sigmas * sigma / spacing_mm - (half_offset ? 0.5 : 0.0));
+    int n = want >= double(max_half_taps) ? max_half_taps : want >= 1.0 ? int(want) : 1;
     // Widen until uniform weights (the most spread-out kernel on these taps) exceed the target.
     while (n < max_half_taps && sampled_variance(1e6 * (n * spacing_mm + sigma), positions(spacing_mm, n, half_offset)) <
                                     1.2 * variance_mm2)

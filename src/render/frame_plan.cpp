@@ -26,12 +26,6 @@ constexpr double kKernelHalfWidthSigmas = 2.5;
 // pixel in the camera pass), so half a texel per pixel keeps every blurred level at >= 2 pixels.
 constexpr double kTexelsPerPixel = 0.5;               // matches MAX_TAPS = 31 in shaders/blur.frag
 
-uint32_t round_pow2(double x) {
-    return uint32_t(1) << int(std::lround(std::log2(std::max(x, 1.0))));
-}
-uint32_t ceil_pow2(double x) {
-    return uint32_t(1) << int(std::ceil(std::log2(std::max(x, 1.0)) - 1e-9));
-}
 
 std::string fmt(double v, int precision = 3) {
     std::ostringstream s;
@@ -51,6 +45,19 @@ double screen_radius_px(const Camera& cam, const RenderOptions& o, glm::vec3 cen
 }
 
 }  // namespace
+
+// The exponent is clamped to [0, 31] before the shift, so no finite or infinite input (a scale of
+// 1e38, a field of view of 1e-30) shifts by a negative amount or by 32 or more bits; NaN gives 1.
+uint32_t round_pow2(double x) {
+    if (!(x > 1.0)) return 1;  // also NaN
+    const double e = std::round(std::log2(x));
+    return e >= 31.0 ? uint32_t(1) << 31 : uint32_t(1) << int(e);
+}
+uint32_t ceil_pow2(double x) {
+    if (!(x > 1.0)) return 1;
+    const double e = std::ceil(std::log2(x) - 1e-9);
+    return e >= 31.0 ? uint32_t(1) << 31 : uint32_t(1) << int(std::max(e, 0.0));
+}
 
 const char* pass_kind_name(PassKind kind) {
     switch (kind) {

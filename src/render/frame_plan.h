@@ -39,6 +39,11 @@ struct RenderOptions {
 enum class PassKind { Shadow, Stretch, StretchDilate, Irradiance, BlurU, BlurV, Exitance, Final, Tonemap, FloorCopy };
 const char* pass_kind_name(PassKind kind);
 
+// Powers of two from a real size in texels: the nearest in log2, and the smallest >= x. 1 for
+// x <= 1 or NaN, 2^31 for x >= 2^31 (the plan clamps them to its own ranges afterwards).
+uint32_t round_pow2(double x);
+uint32_t ceil_pow2(double x);
+
 struct PlannedPass {
     PassKind kind;
     std::string name;               // unique in the frame, e.g. "blur-u[bust][2]"

@@ -154,6 +154,7 @@ Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
     const SceneBounds bounds = scene_bounds(stats_);
     for (int l = 0; l < int(scene_.lights.size()); ++l)
         if (scene_.lights[l].cast_shadows) light_matrix(scene_.lights[l], bounds, l);  // validates placement
+    check_device_limits();
     for (const auto& o : scene_.objects)
         if (o.material.profile && o.material.profile->gaussians.size() > size_t(kMaxLevels))
             throw SceneError(o.material.profile_origin + ": gaussians: at most " + std::to_string(kMaxLevels) +
@@ -216,6 +217,7 @@ Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
         g->index_count = uint32_t(m.indices.size());
         auto upload = [&](const std::optional<Image8>& img, bool srgb) -> std::unique_ptr<gpu::Image> {
             if (!img) return nullptr;
+            texture_bytes_ += img->rgba.size();
             auto out = std::make_unique<gpu::Image>(
                 ctx, gpu::ImageDesc{img->origin, srgb ? VK_FORMAT_R8G8B8A8_SRGB : VK_FORMAT_R8G8B8A8_UNORM,
                                     uint32_t(img->width), uint32_t(img->height),
@@ -230,6 +232,72 @@ Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
         objects_.push_back(std::move(g));
         diffuse_fresnel_.push_back(float(sss::diffuse_fresnel_reflectance_exact(o.material.eta)));
     }
+}
+
+namespace {
+
+std::string mib_str(uint64_t bytes) { return std::to_string((bytes + (1u << 20) - 1) >> 20) + " MiB"; }
+
+}  // namespace
+
+// Refused before anything is allocated: what the device cannot hold (its image size limit) and
+// what would only crawl (shadow maps beyond kMaxShadowMapBytes), with one line naming the limit.
+void Renderer::check_device_limits() {
+    const uint32_t max_side = ctx_.properties().limits.maxImageDimension2D;
+    for (size_t i = 0; i < scene_.objects.size(); ++i) {
+        const Object& o = scene_.objects[i];
+        for (size_t k = 0; k < i; ++k)  // image names in the plan carry the object's name
+            if (scene_.objects[k].name == o.name)
+                throw SceneError(scene_.origin + ": objects[" + std::to_string(i) + "]: name \"" + o.name +
+                                 "\" is already used by objects[" + std::to_string(k) + "] (names must be unique)");
+        for (const auto* img : {&o.material.albedo_texture, &o.material.normal_texture, &o.material.specular_texture})
+            if (*img && (uint32_t((*img)->width) > max_side || uint32_t((*img)->height) > max_side))
+                throw SceneError((*img)->origin + ": texture is " + std::to_string((*img)->width) + "x" +
+                                 std::to_string((*img)->height) + ", larger than the device's limit of " +
+                                 std::to_string(max_side) + " texels a side (" + ctx_.device_name() + ")");
+    }
+    uint64_t shadow_bytes = 0;
+    for (const Light& l : scene_.lights)
+        if (l.cast_shadows) {
+            if (uint32_t(l.shadow_map_size) > max_side)
+                throw SceneError(scene_.origin + ": lights: shadow_map_size " + std::to_string(l.shadow_map_size) +
+                                 " is larger than the device's limit of " + std::to_string(max_side));
+            shadow_bytes += uint64_t(l.shadow_map_size) * uint64_t(l.shadow_map_size) * 4;  // D32
+        }
+    if (shadow_bytes > kMaxShadowMapBytes)
+        throw SceneError(scene_.origin + ": lights: shadow maps need " + mib_str(shadow_bytes) + ", more than the limit of " +
+                         mib_str(kMaxShadowMapBytes) + " (use smaller shadow_map_size or fewer shadowed lights)");
+}
+
+// Every image of the frame before any is made: sizes against the device limit, and the sum
+// (frame targets, shadow maps, atlases, blur levels, textures) against the memory budget.
+void Renderer::check_frame_memory(const FramePlan& plan) const {
+    const uint32_t max_side = std::min(ctx_.properties().limits.maxImageDimension2D,
+                                       std::min(ctx_.properties().limits.maxFramebufferWidth,
+                                                ctx_.properties().limits.maxFramebufferHeight));
+    std::map<std::string, uint64_t> bytes;  // per image name: what this frame needs
+    for (const auto& [name, img] : images_)
+        bytes[name] = uint64_t(img.desc().width) * img.desc().height * gpu::bytes_per_pixel(img.desc().format);
+    for (const auto& pass : plan.passes) {
+        if (pass.width > max_side || pass.height > max_side)
+            throw gpu::VulkanError("pass " + pass.name + " is " + std::to_string(pass.width) + "x" + std::to_string(pass.height) +
+                                       ", larger than the device's limit of " + std::to_string(max_side) + " (" +
+                                       ctx_.device_name() + ")",
+                                   VK_ERROR_FORMAT_NOT_SUPPORTED);
+        for (const auto& w : pass.writes) {
+            const size_t bpp = w == "ldr" ? 4 : (w == "depth" || w.rfind("shadow-map", 0) == 0) ? 4 : 8;
+            bytes[w] = uint64_t(pass.width) * pass.height * bpp;
+        }
+    }
+    uint64_t total = texture_bytes_ + uint64_t(plan.options.width) * plan.options.height * 4;  // + read-back staging
+    for (const auto& [name, b] : bytes) total += b;
+    const uint64_t heap = ctx_.largest_device_local_heap();
+    const uint64_t budget = std::min<uint64_t>(kMaxGpuBytes, heap ? heap / 4 * 3 : kMaxGpuBytes);
+    if (total > budget)
+        throw gpu::VulkanError("the frame needs about " + mib_str(total) + " of GPU memory (" + std::to_string(plan.options.width) +
+                                   "x" + std::to_string(plan.options.height) + " frame, shadow maps, atlases, textures), more than the limit of " +
+                                   mib_str(budget) + " (" + ctx_.device_name() + ")",
+                               VK_ERROR_OUT_OF_DEVICE_MEMORY);
 }
 
 Renderer::~Renderer() {
@@ -372,6 +440,7 @@ VkDescriptorSet Renderer::post_set(VkImageView source, VkSampler source_sampler,
 void Renderer::record(VkCommandBuffer cmd, const FramePlan& plan) {
     VK_CHECK(vkResetDescriptorPool(ctx_.device(), pipelines_->pool, 0));
     update_uniforms(plan);
+    check_frame_memory(plan);
     // Create every image the plan writes, at the size the pass runs.
     for (const auto& pass : plan.passes)
         for (const auto& w : pass.writes) {

@@ -28,6 +28,10 @@ struct FrameResult {
     double frame_ms = 0;              // first pass start to last pass end
 };
 
+// Memory limits checked before allocating (README "Hardening").
+inline constexpr uint64_t kMaxShadowMapBytes = uint64_t(512) << 20;  // all shadow maps: two 8192^2 D32
+inline constexpr uint64_t kMaxGpuBytes = uint64_t(4) << 30;          // and at most 3/4 of the device-local heap
+
 class Renderer {
 public:
     Renderer(gpu::Context& ctx, const Scene& scene);
@@ -63,6 +67,8 @@ private:
     struct Pipelines;
 
     gpu::Image& ensure_image(const std::string& name, VkFormat format, uint32_t w, uint32_t h);
+    void check_device_limits();
+    void check_frame_memory(const FramePlan& plan) const;
     void update_uniforms(const FramePlan& plan);
     void record_pass(VkCommandBuffer cmd, const FramePlan& plan, const PlannedPass& pass, uint32_t& tap_block);
     VkPipeline pipeline_for(const std::string& key, const std::function<gpu::GraphicsPipelineDesc()>& make);
@@ -80,6 +86,7 @@ private:
     std::map<std::string, gpu::Image> images_;
     std::unique_ptr<Pipelines> pipelines_;
     gpu::TimestampTimer timer_;
+    uint64_t texture_bytes_ = 0;  // the scene's textures on the GPU
 };
 
 }  // namespace render

@@ -4,6 +4,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include "scene/limits.h"
 #include "scene/scene.h"
 #include "scene/scene_loader.h"
 
@@ -36,15 +37,27 @@ void write_rgba(const std::filesystem::path& path, int w, int h, OIIO::TypeDesc 
 // Reads any image OIIO decodes, converted to `type`, expanded to RGBA (grey -> RGB, alpha = 1).
 template <class T>
 std::vector<T> read_rgba(const std::filesystem::path& path, OIIO::TypeDesc type, T one, int& w, int& h) {
+    try {
+        sss::check_input_file(path, "image file", kMaxImageFileBytes);
+    } catch (const sss::Error& e) {
+        throw SceneError(e.what());
+    }
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);  // keep straight alpha as stored
     auto in = OIIO::ImageInput::open(path.string(), &config);
     if (!in) fail(path, "cannot open image", OIIO::geterror());
+    // Only the header has been read so far: refuse a size claim before decoding (and allocating) it.
     const OIIO::ImageSpec& spec = in->spec();
     w = spec.width;
     h = spec.height;
     const int nc = spec.nchannels;
     if (w <= 0 || h <= 0 || nc <= 0) fail(path, "image has no pixels", "");
+    if (w > kMaxTextureSide || h > kMaxTextureSide || uint64_t(w) * uint64_t(h) > kMaxTextureTexels)
+        fail(path, "image is " + std::to_string(w) + "x" + std::to_string(h) + ", more than the limit of " +
+                       std::to_string(kMaxTextureSide) + " texels a side and " + std::to_string(kMaxTextureTexels >> 20) +
+                       " Mi texels", "");
+    if (nc > 16) fail(path, "image has " + std::to_string(nc) + " channels (at most 16 are read)", "");
+    if (spec.depth > 1) fail(path, "volume images are not supported", "");
     std::vector<T> src(size_t(w) * h * nc);
     if (!in->read_image(0, 0, 0, nc, type, src.data())) fail(path, "cannot decode image", in->geterror());
     in->close();

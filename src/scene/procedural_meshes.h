@@ -22,5 +22,7 @@ Mesh make_bust(int resolution);
 
 // Writes a mesh as glTF 2.0 binary (.glb) with POSITION, NORMAL, TANGENT, TEXCOORD_0.
 void write_glb(const Mesh& mesh, const std::filesystem::path& path);
+// The same as a text .gltf with the buffer embedded as a base64 data: URI.
+void write_gltf_text(const Mesh& mesh, const std::filesystem::path& path);
 
 }  // namespace scene

@@ -2,6 +2,7 @@
 // Strict: unknown keys, wrong types and out-of-range numbers are errors naming file and field.
 #include "scene/scene_loader.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -9,7 +10,10 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
+#include "sss/input_file.h"
+
 #include "scene/embedded_assets.h"
+#include "scene/limits.h"
 #include "scene/procedural_meshes.h"
 
 namespace scene {
@@ -49,11 +53,20 @@ struct Field {
         if (!j.is_number()) fail("expected a number");
         const double v = j.get<double>();
         if (!std::isfinite(v)) fail("must be finite");
+        // Every number ends up a float in the renderer; 1e9 world units (1000 km if mm) keeps
+        // products such as distance^2 finite in float.
+        if (std::abs(v) > kMaxCoordinate) fail("must be within +-1e9, got " + json(v).dump());
         return v;
     }
     double positive() const {
         const double v = number();
         if (!(v > 0.0)) fail("must be > 0, got " + json(v).dump());
+        return v;
+    }
+    // > 0, and not so small that its reciprocal (texels per mm, pixels per unit) overflows a float.
+    double positive_at_least(double lo) const {
+        const double v = positive();
+        if (v < lo) fail("must be >= " + json(lo).dump() + ", got " + json(v).dump());
         return v;
     }
     double non_negative() const {
@@ -136,7 +149,20 @@ public:
         if (!f.has("objects")) throw SceneError(origin_ + ": objects: missing");
         const Field objects = f.child("objects");
         if (!objects.j.is_array() || objects.j.empty()) objects.fail("expected a non-empty array");
-        for (size_t i = 0; i < objects.j.size(); ++i) scene.objects.push_back(object(objects.item(i)));
+        if (objects.j.size() > size_t(kMaxObjects))
+            objects.fail("more than " + std::to_string(kMaxObjects) + " objects (the limit per scene)");
+        uint64_t triangles = 0;
+        for (size_t i = 0; i < objects.j.size(); ++i) {
+            scene.objects.push_back(object(objects.item(i)));
+            for (size_t k = 0; k + 1 < scene.objects.size(); ++k)
+                if (scene.objects[k].name == scene.objects.back().name)
+                    objects.item(i).fail("name \"" + scene.objects.back().name + "\" is already used by objects[" +
+                                         std::to_string(k) + "] (names must be unique)");
+            triangles += scene.objects.back().mesh.indices.size() / 3;
+            if (triangles > kMaxTriangles)
+                objects.item(i).fail("the scene has more than " + std::to_string(kMaxTriangles) +
+                                     " triangles (the limit per scene), " + std::to_string(triangles) + " so far");
+        }
         return scene;
     }
 
@@ -176,7 +202,7 @@ private:
             c.orthographic = p == "orthographic";
         }
         if (f.has("fov_y_deg")) c.fov_y_deg = float(f.child("fov_y_deg").in_range(0.0, 179.0, true, "(0, 179]"));
-        if (f.has("ortho_height")) c.ortho_height = float(f.child("ortho_height").positive());
+        if (f.has("ortho_height")) c.ortho_height = float(f.child("ortho_height").positive_at_least(1e-6));
         if (f.has("near")) c.near_plane = float(f.child("near").positive());
         if (f.has("far")) c.far_plane = float(f.child("far").positive());
         if (c.near_plane > 0 && c.far_plane > 0 && !(c.far_plane > c.near_plane)) f.child("far").fail("must be greater than near");
@@ -245,7 +271,7 @@ private:
         Mesh m;
         if (kind == "bust") {
             only({"resolution"});
-            m = make_bust(f.has("resolution") ? f.child("resolution").integer(16, 1024) : 128);
+            m = make_bust(f.has("resolution") ? f.child("resolution").integer(16, 512) : 128);
         } else if (kind == "slab") {
             only({"size", "thickness", "uv_scale", "subdivisions"});
             glm::vec2 size(100.0f), uv_scale(1.0f);
@@ -263,7 +289,7 @@ private:
         } else if (kind == "sphere") {
             only({"radius", "segments"});
             m = make_sphere(f.has("radius") ? float(f.child("radius").positive()) : 50.0f,
-                            f.has("segments") ? f.child("segments").integer(4, 2048) : 64);
+                            f.has("segments") ? f.child("segments").integer(4, 1024) : 64);
         } else {
             f.child("procedural").fail("expected \"bust\", \"slab\" or \"sphere\", got \"" + kind + "\"");
         }
@@ -336,6 +362,7 @@ private:
             const Field sf = f.child("scale");
             s = sf.j.is_number() ? glm::vec3(float(sf.positive())) : sf.vec<3>();
             if (!(s.x > 0 && s.y > 0 && s.z > 0)) sf.fail("must be > 0");
+            if (!(std::min({s.x, s.y, s.z}) >= 1e-6f && std::max({s.x, s.y, s.z}) <= 1e6f)) sf.fail("must be in [1e-6, 1e6]");
         }
         // M = T * Rz * Ry * Rx * S: rotate about x first (intrinsic XYZ read right to left).
         glm::mat4 m = glm::translate(glm::mat4(1.0f), t);
@@ -353,7 +380,8 @@ private:
         if (!f.has("mesh")) f.fail("mesh: missing");
         o.mesh = mesh(f.child("mesh"), flip_v);
         if (f.has("transform")) o.model = transform(f.child("transform"));
-        if (f.has("world_units_per_mm")) o.world_units_per_mm = float(f.child("world_units_per_mm").positive());
+        if (f.has("world_units_per_mm"))
+            o.world_units_per_mm = float(f.child("world_units_per_mm").positive_at_least(1e-6));
         if (f.has("static")) o.is_static = f.child("static").boolean();
         if (f.has("material")) o.material = material(f.child("material"), flip_v);
         // Texture-space diffusion renders the object into its UV atlas, so the atlas must be whole.
@@ -363,13 +391,11 @@ private:
 };
 
 std::string read_file(const fs::path& path) {
-    std::error_code ec;
-    if (fs::is_directory(path, ec)) throw SceneError(path.string() + ": is a directory, not a scene file");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw SceneError(path.string() + ": cannot open scene file");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
+    try {
+        return sss::read_input_file(path, "scene file", sss::kMaxJsonFileBytes);
+    } catch (const sss::Error& e) {
+        throw SceneError(e.what());
+    }
 }
 
 }  // namespace

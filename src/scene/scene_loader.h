@@ -18,6 +18,10 @@ Scene default_scene();
 // All triangle primitives of the glTF's default scene merged into one mesh (node transforms applied);
 // tangents generated when the file has none. flip_v: v' = 1 - v (textures with v = 0 at the bottom).
 Mesh load_gltf_mesh(const std::filesystem::path& path, bool flip_v);
+// The same from the file's bytes (`path` names it in messages; external buffers resolve against
+// base_dir). What the glTF fuzz target drives.
+Mesh parse_gltf_mesh(std::string_view bytes, const std::filesystem::path& path, const std::filesystem::path& base_dir,
+                     bool flip_v);
 Image8 load_image8(const std::filesystem::path& path, bool srgb);
 // Per-vertex tangents from positions and UVs (Lengyel's method, Gram-Schmidt against the normal).
 void generate_tangents(Mesh& mesh);

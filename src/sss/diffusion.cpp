@@ -9,6 +9,7 @@
 #include <tbb/parallel_for.h>
 
 #include "sss/fresnel.h"
+#include "sss/input_file.h"
 #include "sss/media.h"
 
 namespace sss {
@@ -403,8 +404,8 @@ LayerStack parse_layer_file_text(const std::string& text, const std::string& ori
     nlohmann::json j;
     try {
         j = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::parse_error&) {
-        throw Error(origin + ": json: malformed JSON");
+    } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for 1e999
+        throw Error(origin + ": json: malformed JSON (" + std::string(e.what()) + ")");
     }
     if (!j.is_object() || !j.contains("layers") || !j["layers"].is_array() || j["layers"].empty())
         throw Error(origin + ": layers: expected a non-empty array \"layers\"");
@@ -415,7 +416,11 @@ LayerStack parse_layer_file_text(const std::string& text, const std::string& ori
         const std::string f = origin + ": layers[" + std::to_string(i) + "]";
         if (!e.is_object()) throw Error(f + ": expected an object");
         Layer L;
-        L.name = e.value("name", "layer" + std::to_string(i));
+        L.name = "layer" + std::to_string(i);
+        if (e.contains("name")) {
+            if (!e["name"].is_string()) throw Error(f + ".name: expected a string");
+            L.name = e["name"].get<std::string>();
+        }
         if (e.contains("eta")) {
             if (!e["eta"].is_number()) throw Error(f + ".eta: expected a number");
             L.eta = e["eta"].get<double>();
@@ -433,7 +438,9 @@ LayerStack parse_layer_file_text(const std::string& text, const std::string& ori
         } else {
             throw Error(f + ".sigma_s_prime: missing (or give sigma_s and g)");
         }
-        const bool semi = e.value("semi_infinite", false);
+        if (e.contains("semi_infinite") && !e["semi_infinite"].is_boolean())
+            throw Error(f + ".semi_infinite: expected true or false");
+        const bool semi = e.contains("semi_infinite") && e["semi_infinite"].get<bool>();
         if (semi) {
             L.thickness_mm = kInfinity;
         } else {
@@ -448,11 +455,7 @@ LayerStack parse_layer_file_text(const std::string& text, const std::string& ori
 }
 
 LayerStack load_layer_file(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error(path + ": cannot open layer file");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return parse_layer_file_text(ss.str(), path);
+    return parse_layer_file_text(read_input_file(path, "layer file", kMaxJsonFileBytes), path);
 }
 
 nlohmann::json layer_stack_to_json(const LayerStack& s) {

@@ -6,6 +6,8 @@
 #include <numbers>
 #include <sstream>
 
+#include "sss/input_file.h"
+
 namespace sss {
 
 namespace {
@@ -91,11 +93,7 @@ DiffusionProfile parse_profile_json(std::string_view text, std::string_view orig
 }
 
 DiffusionProfile load_profile(const std::filesystem::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error(path.string() + ": cannot open profile file");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return parse_profile_json(ss.str(), path.string());
+    return parse_profile_json(read_input_file(path, "profile file", kMaxJsonFileBytes), path.string());
 }
 
 std::string profile_to_json(const DiffusionProfile& p) {

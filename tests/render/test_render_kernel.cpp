@@ -63,7 +63,9 @@ TEST(FramePlanBudget, LevelResolutionFollowsTheErrorBudget) {
     auto sizes = [&](double budget) {
         o.level_error_budget = budget;
         std::vector<uint32_t> s;
-        for (const auto& lv : render::make_frame_plan(scene, stats, o, {}).objects[0].levels) s.push_back(lv.size);
+        // The plan must outlive the loop: a range-for over a member of a temporary reads freed memory.
+        const render::FramePlan plan = render::make_frame_plan(scene, stats, o, {});
+        for (const auto& lv : plan.objects[0].levels) s.push_back(lv.size);
         return s;
     };
     const auto tight = sizes(1e-5), normal = sizes(0.005), loose = sizes(0.05);

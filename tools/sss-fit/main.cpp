@@ -2,6 +2,8 @@
 // Subcommands: fit, profile, mc, report, list. See docs/physics.md for usage and the physics.
 #include <CLI/CLI.hpp>
 
+#include "cli/cli.h"
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -274,16 +276,7 @@ int main(int argc, char** argv) {
 
     auto* lst = app.add_subcommand("list", "list the media");
 
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::CallForHelp& e) {
-        return app.exit(e);
-    } catch (const CLI::CallForAllHelp& e) {
-        return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-        std::cerr << "sss-fit: error: " << e.what() << "\n";
-        return 1;
-    }
+    if (const auto rc = cli::parse(app, argc, argv, "sss-fit")) return *rc;
 
     try {
         if (lst->parsed()) return cmd_list();
@@ -519,10 +512,7 @@ int main(int argc, char** argv) {
             return 0;
         }
     } catch (const std::exception& e) {
-        std::string msg = e.what();
-        for (char& ch : msg)
-            if (ch == '\n') ch = ' ';
-        std::cerr << "sss-fit: error: " << msg << "\n";
+        cli::print_error("sss-fit", e.what());
         return 1;
     }
     return 1;

@@ -1,0 +1,118 @@
+// Command-line conventions shared by every program (skin-capture, skin-view, sss-fit, and any new
+// one such as sss-reference or sss-bench): argument errors are ONE line on stderr,
+// "<program>: error: <what>", and exit status 1; --help prints the help and exits 0.
+//
+// Use it in main() instead of CLI11_PARSE:
+//
+//     CLI::App app{"my-tool: what it does"};
+//     float exposure = 1;
+//     app.add_option("--exposure", exposure, "...")->check(cli::PositiveFinite);
+//     if (const auto rc = cli::parse(app, argc, argv, "my-tool")) return *rc;
+//     // ... then the work, with its own try/catch that prints cli::error_line("my-tool", e.what()) ...
+//
+// Numbers: CLI11 already refuses "abc", out-of-range integers ("4294967296" for a uint32_t) and
+// negative values for unsigned types; add cli::PositiveFinite / cli::NonNegativeFinite to floating
+// options (CLI11 accepts "nan" and "inf"), CLI::Range(lo, hi) to integers. Sizes "WxH": cli::parse_size.
+// Header-only: programs link only CLI11.
+#pragma once
+
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+
+#include <CLI/CLI.hpp>
+
+namespace cli {
+
+// Folds a message onto one line (newlines and tabs become "; " and spaces) and trims it.
+inline std::string one_line(std::string_view text) {
+    std::string s;
+    for (char c : text) {
+        if (c == '\n' || c == '\r') {
+            while (!s.empty() && s.back() == ' ') s.pop_back();
+            if (!s.empty() && s.back() != ';') s += "; ";
+        } else {
+            s += c == '\t' ? ' ' : c;
+        }
+    }
+    while (!s.empty() && (s.back() == ' ' || s.back() == ';')) s.pop_back();
+    return s;
+}
+
+// "<program>: error: <message>" on stderr, one line.
+inline void print_error(std::string_view program, std::string_view message) {
+    std::fprintf(stderr, "%.*s: error: %s\n", int(program.size()), program.data(), one_line(message).c_str());
+}
+
+// Parses argv. Returns nothing when the program should go on; otherwise the exit status to return
+// from main: 0 after --help (printed to stdout), 1 after an argument error (printed as one line).
+inline std::optional<int> parse(CLI::App& app, int argc, const char* const* argv, std::string_view program) {
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        print_error(program, e.what());
+        return 1;
+    }
+    return std::nullopt;
+}
+inline std::optional<int> parse(CLI::App& app, int argc, char** argv, std::string_view program) {
+    return parse(app, argc, const_cast<const char* const*>(argv), program);
+}
+
+// Floating-point option checks (CLI11 reads "nan", "inf" and "-1" as numbers).
+inline const CLI::Validator PositiveFinite(
+    [](std::string& s) -> std::string {
+        double v = 0;
+        try {
+            v = std::stod(s);
+        } catch (const std::exception&) {
+            return "expected a number, got '" + s + "'";
+        }
+        return std::isfinite(v) && v > 0 ? std::string() : "must be a finite number > 0, got '" + s + "'";
+    },
+    "POSITIVE");
+inline const CLI::Validator NonNegativeFinite(
+    [](std::string& s) -> std::string {
+        double v = 0;
+        try {
+            v = std::stod(s);
+        } catch (const std::exception&) {
+            return "expected a number, got '" + s + "'";
+        }
+        return std::isfinite(v) && v >= 0 ? std::string() : "must be a finite number >= 0, got '" + s + "'";
+    },
+    "NON-NEGATIVE");
+
+// A decimal integer in [lo, hi] (whole string, no sign unless lo < 0), or nothing.
+inline std::optional<int64_t> parse_int(std::string_view s, int64_t lo, int64_t hi) {
+    int64_t v = 0;
+    const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (ec != std::errc() || end != s.data() + s.size() || s.empty() || v < lo || v > hi) return std::nullopt;
+    return v;
+}
+
+// "WxH" with 1 <= W, H <= max_side; throws std::runtime_error("<flag>: expected WxH ...") otherwise.
+inline std::pair<uint32_t, uint32_t> parse_size(std::string_view s, std::string_view flag, uint32_t max_side = 16384) {
+    const auto x = s.find('x');
+    const auto fail = [&]() -> std::pair<uint32_t, uint32_t> {
+        throw std::runtime_error(std::string(flag) + ": expected WxH with 1.." + std::to_string(max_side) + ", got '" +
+                                 std::string(s) + "'");
+    };
+    if (x == std::string_view::npos) return fail();
+    const auto w = parse_int(s.substr(0, x), 1, max_side), h = parse_int(s.substr(x + 1), 1, max_side);
+    if (!w || !h) return fail();
+    return {uint32_t(*w), uint32_t(*h)};
+}
+
+}  // namespace cli
