@@ -3,6 +3,7 @@
 # with validation layers, viewer under Xvfb). Extra arguments go to ctest (e.g. -R Edge).
 #   tools/test.sh --sanitize [ctest args]: the same suite built with AddressSanitizer +
 #   UndefinedBehaviorSanitizer (clang) in build-sanitize/; any report fails its test.
+#   SANITIZE_TARGETS="sss_tests scene_tests sss-fit" limits what is built (and so run): CI's subset.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 if [ "${1:-}" = "--sanitize" ]; then
@@ -12,9 +13,15 @@ if [ "${1:-}" = "--sanitize" ]; then
   source "$root/tools/sanitize/env.sh"   # also for the build: make-assets runs instrumented
   cmake -S "$root" -B "$root/build-sanitize" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
         -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 -DSKIN_SANITIZE=ON >/dev/null
-  cmake --build "$root/build-sanitize" -j"$(nproc)"
+  read -r -a targets <<<"${SANITIZE_TARGETS:-all}"
+  cmake --build "$root/build-sanitize" -j"$(nproc)" --target "${targets[@]}"
   cd "$root/build-sanitize"
-  ctest --output-on-failure -j2 "$@"
+  # The Vulkan loader unloads the driver at vkDestroyInstance, before LeakSanitizer looks; preloaded,
+  # lavapipe stays mapped, so its own leaks are named (and suppressed by lsan.supp) instead of
+  # showing as "<unknown module>".
+  lvp=$(ls /usr/lib/*/libvulkan_lvp.so 2>/dev/null | head -n 1 || true)
+  # NOT_BUILT: tests of binaries left out by SANITIZE_TARGETS.
+  LD_PRELOAD="${lvp}" ctest --output-on-failure -j2 -E NOT_BUILT "$@"
   exit 0
 fi
 bash "$root/tools/build.sh"

@@ -44,7 +44,8 @@ int main(int argc, char** argv) {
     app.add_option("--exr", out_exr, "EXR output (linear HDR)");
     app.add_option("--size", size, "frame size WxH")->capture_default_str();
     app.add_option("--method", method, "texture | off")->check(CLI::IsMember({"texture", "off"}))->capture_default_str();
-    app.add_option("--irradiance-size", irradiance_size, "pin the irradiance texture size (power of two; 0 = auto)");
+    app.add_option("--irradiance-size", irradiance_size, "pin the irradiance texture size (power of two; 0 = auto)")
+        ->check(cli::NonNegativeInteger);
     app.add_flag("--explain", explain, "print the frame plan and why each pass is in or out");
     app.add_option("--bench", bench, "render N frames and print each pass's median GPU time")->check(CLI::Range(1, 100000));
     app.add_flag("--json", json, "print timings (and the plan) as JSON");

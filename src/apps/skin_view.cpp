@@ -878,7 +878,8 @@ int main(int argc, char** argv) {
     app.add_option("--scene", o.scene_path, "scene JSON (default: the embedded default scene)");
     app.add_option("--size", size, "window size WxH (default 1280x720)");
     app.add_option("--method", o.method, "texture | off")->check(CLI::IsMember({"texture", "off"}))->capture_default_str();
-    app.add_option("--irradiance-size", o.irradiance_size, "pin the irradiance texture size (power of two; 0 = auto)");
+    app.add_option("--irradiance-size", o.irradiance_size, "pin the irradiance texture size (power of two; 0 = auto)")
+        ->check(cli::NonNegativeInteger);
     app.add_option("--exposure", o.exposure, "exposure multiplier before tone mapping")->check(cli::PositiveFinite)->capture_default_str();
     app.add_option("--device", o.device, "Vulkan device: gpu | cpu | index | name substring");
     app.add_flag("--validation", o.validation, "enable VK_LAYER_KHRONOS_validation; any message fails the run (exit 2)");

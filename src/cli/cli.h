@@ -10,9 +10,10 @@
 //     if (const auto rc = cli::parse(app, argc, argv, "my-tool")) return *rc;
 //     // ... then the work, with its own try/catch that prints cli::error_line("my-tool", e.what()) ...
 //
-// Numbers: CLI11 already refuses "abc", out-of-range integers ("4294967296" for a uint32_t) and
-// negative values for unsigned types; add cli::PositiveFinite / cli::NonNegativeFinite to floating
-// options (CLI11 accepts "nan" and "inf"), CLI::Range(lo, hi) to integers. Sizes "WxH": cli::parse_size.
+// Numbers: CLI11 already refuses "abc" and out-of-range integers ("4294967296" for a uint32_t).
+// It reads "-1" into an unsigned option as 2^N - 1, so add cli::NonNegativeInteger to unsigned
+// options; add cli::PositiveFinite / cli::NonNegativeFinite to floating options (CLI11 accepts
+// "nan" and "inf"), CLI::Range(lo, hi) to signed integers. Sizes "WxH": cli::parse_size.
 // Header-only: programs link only CLI11.
 #pragma once
 
@@ -93,6 +94,16 @@ inline const CLI::Validator NonNegativeFinite(
         return std::isfinite(v) && v >= 0 ? std::string() : "must be a finite number >= 0, got '" + s + "'";
     },
     "NON-NEGATIVE");
+
+// Unsigned options: digits only (no sign), so "-1" is not read as 2^N - 1.
+inline const CLI::Validator NonNegativeInteger(
+    [](std::string& s) -> std::string {
+        uint64_t v = 0;
+        const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+        if (!s.empty() && s[0] != '-' && ec == std::errc() && end == s.data() + s.size()) return std::string();
+        return ec == std::errc::result_out_of_range ? "'" + s + "' is too large" : "expected an integer >= 0, got '" + s + "'";
+    },
+    "UINT");
 
 // A decimal integer in [lo, hi] (whole string, no sign unless lo < 0), or nothing.
 inline std::optional<int64_t> parse_int(std::string_view s, int64_t lo, int64_t hi) {

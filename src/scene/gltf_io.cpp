@@ -102,10 +102,11 @@ AccessorView locate(const tinygltf::Model& model, int index, int components, con
 // normalised UNSIGNED_BYTE / UNSIGNED_SHORT mapped to [0, 1] (glTF 2.0 §3.7.2.1).
 std::vector<float> read_floats(const tinygltf::Model& model, int index, int n, bool allow_normalized,
                                const std::filesystem::path& path, const std::string& what) {
-    const AccessorView a = locate(model, index, n, path, what);
+    if (index < 0 || size_t(index) >= model.accessors.size()) locate(model, index, n, path, what);  // throws
     const tinygltf::Accessor& acc = model.accessors[size_t(index)];
     const int ct = acc.componentType;
     const std::string where = what + " (accessor " + std::to_string(index) + ")";
+    if (!component_name(ct)) fail(path, where + ": unknown component type " + std::to_string(ct));
     if (ct != TINYGLTF_COMPONENT_TYPE_FLOAT) {
         const bool unsigned_int = ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE || ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
         if (!allow_normalized || !unsigned_int)
@@ -115,6 +116,7 @@ std::vector<float> read_floats(const tinygltf::Model& model, int index, int n, b
     } else if (acc.normalized) {
         fail(path, where + ": FLOAT accessors cannot be normalized");
     }
+    const AccessorView a = locate(model, index, n, path, what);
     size_t total = 0;
     if (!mul_ok(a.count, size_t(n), total)) fail(path, where + ": element count overflows");
     std::vector<float> out(total);
@@ -139,14 +141,16 @@ std::vector<float> read_floats(const tinygltf::Model& model, int index, int n, b
 
 std::vector<uint32_t> read_indices(const tinygltf::Model& model, int index, const std::filesystem::path& path,
                                    const std::string& what) {
+    if (index >= 0 && size_t(index) < model.accessors.size()) {
+        const tinygltf::Accessor& acc = model.accessors[size_t(index)];
+        const int ct = acc.componentType;
+        if (component_name(ct) && ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+            ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+            fail(path, what + " (accessor " + std::to_string(index) + "): component type " + component_name(ct) +
+                           " is not an index type (UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT)");
+        if (acc.normalized) fail(path, what + " (accessor " + std::to_string(index) + "): indices cannot be normalized");
+    }
     const AccessorView a = locate(model, index, 1, path, what);
-    const tinygltf::Accessor& acc = model.accessors[size_t(index)];
-    const int ct = acc.componentType;
-    if (ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
-        ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
-        fail(path, what + " (accessor " + std::to_string(index) + "): component type " + component_name(ct) +
-                       " is not an index type (UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT)");
-    if (acc.normalized) fail(path, what + " (accessor " + std::to_string(index) + "): indices cannot be normalized");
     std::vector<uint32_t> out(a.count);
     for (size_t e = 0; e < a.count; ++e) {
         uint32_t v = 0;

@@ -137,3 +137,41 @@ TEST(Capture, DefaultSceneRendersWithoutValidationMessagesAndPrintsTimings) {
     EXPECT_TRUE(fs::exists(out));
     EXPECT_TRUE(fs::exists(exr));
 }
+
+// Argument errors (src/cli/cli.h): unknown flag, bad enum value, missing value, bad numbers.
+TEST_F(CaptureBadInput, ArgumentErrorsAreOneLineExitOne) {
+    expect_error("--bogus", "--bogus");
+    expect_error("--method foo", "--method");
+    expect_error("--scene", "--scene");  // missing value
+    expect_error("--bench -1", "--bench");
+    expect_error("--bench abc", "--bench");
+    expect_error("--irradiance-size 4294967296", "--irradiance-size");
+    expect_error("--irradiance-size -1", "--irradiance-size");
+    for (const char* e : {"abc", "nan", "inf", "-1", "0"}) expect_error(std::string("--exposure ") + e, "--exposure");
+    expect_error("--size 99999999999999999999999x1", "--size: expected WxH with 1..16384");
+    expect_error("--size 0x10", "--size");
+    expect_error("--size 64x", "--size");
+    expect_error("--device 99999999999999999999999", "--device '99999999999999999999999'");
+}
+
+// A frame whose images would need more GPU memory than the budget is refused before allocating.
+TEST_F(CaptureBadInput, FrameBeyondTheMemoryBudgetIsRefused) {
+    expect_error("--size 16384x16384 --method off", "GPU memory");
+}
+
+// Shadow maps beyond kMaxShadowMapBytes (four 8192^2 depth maps = 1 GiB) are refused up front.
+TEST_F(CaptureBadInput, ShadowMapsBeyondTheLimitAreRefused) {
+    nlohmann::json light = {{"type", "directional"}, {"direction", {0, -1, -1}}, {"cast_shadows", true}, {"shadow_map_size", 8192}};
+    scene_["lights"] = {light, light, light, light};
+    expect_error("--scene " + write_scene().string(), "shadow maps need 1024 MiB, more than the limit of 512 MiB");
+}
+
+// Two objects with one name would share their atlases in the plan: refused.
+TEST_F(CaptureBadInput, DuplicateObjectNamesAreRefused) {
+    scene_["objects"][0]["name"] = "slab";
+    scene_["objects"].push_back(scene_["objects"][0]);
+    expect_error("--scene " + write_scene().string(), "is already used by objects[0]");
+}
+
+// /dev/zero as the scene itself (mesh, texture and profile fields: tests/scene).
+TEST_F(CaptureBadInput, DevZeroAsSceneIsRefused) { expect_error("--scene /dev/zero", "not a regular file"); }

@@ -7,7 +7,11 @@
 
 #include "render/blur_kernel.h"
 #include "render/frame_plan.h"
+#include "scene/mesh_stats.h"
 #include "scene/scene_loader.h"
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <limits>
 
 namespace {
 
@@ -73,9 +77,70 @@ TEST(FramePlanBudget, LevelResolutionFollowsTheErrorBudget) {
     for (size_t k = 0; k < tight.size(); ++k) {
         EXPECT_GE(tight[k], normal[k]);
         EXPECT_GE(normal[k], loose[k]);
-        if (k) EXPECT_LE(normal[k], normal[k - 1]) << "levels never grow along the chain";
+        if (k) {
+            EXPECT_LE(normal[k], normal[k - 1]) << "levels never grow along the chain";
+        }
     }
     // A tight budget keeps every level at the highest resolution the 1.5-sigma cap allows; the
     // default budget moves the widest, lightest Gaussian (v = 7.41 mm^2, red weight 0.078) down.
     EXPECT_LT(normal.back(), tight.back());
+}
+
+// round_pow2 / ceil_pow2 on inputs that used to shift by a negative amount or by >= 32 bits
+// (UB; the sanitizer build aborts on it): expected values from the definition 2^round(log2 x),
+// 2^ceil(log2 x), clamped to [2^0, 2^31].
+TEST(FramePlanExtremes, PowerOfTwoRoundingIsDefinedForEveryInput) {
+    const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+    for (double x : {-inf, -1e300, -1.0, 0.0, 1e-300, 0.5, 1.0, nan}) {
+        EXPECT_EQ(render::round_pow2(x), 1u) << x;
+        EXPECT_EQ(render::ceil_pow2(x), 1u) << x;
+    }
+    for (double x : {std::ldexp(1.0, 31), std::ldexp(1.0, 40), 1e38, 1e300, inf}) {
+        EXPECT_EQ(render::round_pow2(x), 1u << 31) << x;
+        EXPECT_EQ(render::ceil_pow2(x), 1u << 31) << x;
+    }
+    EXPECT_EQ(render::round_pow2(443.4), 512u);  // log2 = 8.79
+    EXPECT_EQ(render::round_pow2(360.0), 256u);  // log2 = 8.49
+    EXPECT_EQ(render::ceil_pow2(257.0), 512u);
+    EXPECT_EQ(render::ceil_pow2(256.0), 256u);
+    EXPECT_EQ(render::ceil_pow2(3.0), 4u);
+}
+
+// Scenes built in code (no loader limits): a model matrix scaled by 1e38, a camera with a field
+// of view of 1e-30 degrees or an orthographic height of 1e-30, mm per world unit of 1e-30 and
+// 1e30. The plan stays inside its own ranges: irradiance 128..2048, levels powers of two no
+// larger than the irradiance, and nothing undefined on the way.
+TEST(FramePlanExtremes, ExtremeFiniteSceneValuesStayInsideThePlanRanges) {
+    render::RenderOptions o;
+    o.width = 320;
+    o.height = 240;
+    const auto check = [&](const scene::Scene& s, const char* what) {
+        const auto stats = scene::compute_scene_stats(s);
+        const render::FramePlan plan = render::make_frame_plan(s, stats, o, {});
+        for (const auto& op : plan.objects) {
+            if (!op.texture_space) continue;
+            EXPECT_GE(op.irradiance_size, 128u) << what;
+            EXPECT_LE(op.irradiance_size, 2048u) << what;
+            for (const auto& lv : op.levels) {
+                EXPECT_EQ(lv.size & (lv.size - 1), 0u) << what;
+                EXPECT_LE(lv.size, op.irradiance_size) << what;
+            }
+        }
+    };
+    const scene::Scene base = scene::default_scene();
+    scene::Scene s = base;
+    s.objects[0].model = glm::scale(glm::mat4(1.0f), glm::vec3(1e38f));
+    check(s, "model scale 1e38");
+    s = base;
+    s.camera.fov_y_deg = 1e-30f;
+    check(s, "fov 1e-30 deg");
+    s = base;
+    s.camera.orthographic = true;
+    s.camera.ortho_height = 1e-30f;
+    check(s, "ortho height 1e-30");
+    for (float k : {1e-30f, 1e30f}) {
+        s = base;
+        s.objects[0].world_units_per_mm = k;
+        check(s, "world_units_per_mm extreme");
+    }
 }

@@ -143,3 +143,35 @@ TEST_F(GpuTest, IrradianceSizeFollowsScreenFootprintUnlessPinned) {
     o.irradiance_size = 512;
     EXPECT_EQ(r.plan(o).objects[0].irradiance_size, 512u);
 }
+
+// A texture wider than the device's maxImageDimension2D is refused when the renderer is made,
+// with one line naming the texture, its size and the limit (it used to render without
+// --validation and fail with it). The scene is built in code, past the loader's own limits.
+TEST_F(GpuTest, TextureWiderThanTheDeviceLimitIsRefused) {
+    scene::Scene s = scene::default_scene();
+    const uint32_t limit = context().properties().limits.maxImageDimension2D;
+    scene::Image8 wide;
+    wide.width = int(limit) + 1;
+    wide.height = 1;
+    wide.rgba.assign(size_t(wide.width) * 4, 128);
+    wide.origin = "wide.png";
+    s.objects[0].material.albedo_texture = wide;
+    try {
+        render::Renderer r(context(), s);
+        FAIL() << "a " << wide.width << "x1 texture was accepted (device limit " << limit << ")";
+    } catch (const scene::SceneError& e) {
+        const std::string m = e.what();
+        EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+        EXPECT_NE(m.find("wide.png: texture is " + std::to_string(limit + 1) + "x1, larger than the device's limit of " +
+                         std::to_string(limit)),
+                  std::string::npos)
+            << m;
+    }
+}
+
+// Two objects of one name (a scene built in code, past the loader's check) would share atlases.
+TEST_F(GpuTest, DuplicateObjectNamesAreRefusedByTheRenderer) {
+    scene::Scene s = scene::default_scene();
+    s.objects.push_back(s.objects[0]);
+    EXPECT_THROW(render::Renderer(context(), s), scene::SceneError);
+}

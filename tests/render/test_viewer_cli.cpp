@@ -178,3 +178,18 @@ TEST(Viewer, ProfileAndGaussianCountEdits) {
     EXPECT_NE(bad.exit_code, 0);
     EXPECT_EQ(line_count(bad.output), 1) << bad.output;
 }
+
+// Argument errors (src/cli/cli.h) come before any window: one line, exit 1, no display needed.
+TEST(Viewer, ArgumentErrorsAreOneLineExitOne) {
+    for (const std::string args : {"--bogus", "--method foo", "--scene", "--frames -1", "--irradiance-size 4294967296", "--irradiance-size -1",
+                                   "--exposure abc", "--exposure nan", "--exposure inf", "--exposure -1",
+                                   "--size 99999999999999999999999x1", "--resize-at 99999999999999999999:64x64",
+                                   "--gaussians 0"}) {
+        const auto v = skin_test::run_command("env -u DISPLAY -u WAYLAND_DISPLAY " + kView + " " + args);
+        EXPECT_EQ(v.exit_code, 1) << args << ": " << v.output;
+        EXPECT_EQ(line_count(v.output), 1) << args << ": " << v.output;
+        EXPECT_EQ(v.output.rfind("skin-view: error: ", 0), 0u) << args << ": " << v.output;
+        const std::string flag = args.substr(0, args.find(' '));
+        EXPECT_NE(v.output.find(flag), std::string::npos) << args << ": " << v.output;
+    }
+}

@@ -85,3 +85,19 @@ TEST(Cli, ProfileMcAndList) {
     EXPECT_NE(r.out.find("wholemilk"), std::string::npos);
     EXPECT_NE(r.out.find("espresso"), std::string::npos);
 }
+
+// Argument errors through the shared CLI helper (src/cli/cli.h): one line, exit 1.
+TEST(Cli, ArgumentErrorsAreOneLineExitOne) {
+    expect_one_line_error("--bogus", "subcommand");
+    expect_one_line_error("fit --material skin1 --gaussians 3 --out /dev/null --bogus", "--bogus");
+    expect_one_line_error("frobnicate", "subcommand");
+    expect_one_line_error("fit --material skin1 --out /dev/null --gaussians", "--gaussians");  // missing value
+    expect_one_line_error("fit --material skin1 --out /dev/null --gaussians abc", "--gaussians");
+    expect_one_line_error("fit --material skin1 --out /dev/null --gaussians 4294967296", "--gaussians");
+    expect_one_line_error("report --material skin1 --irradiance-size 4294967296", "--irradiance-size");
+    expect_one_line_error("mc --albedo 0.5 --samples -1", "--samples");
+    expect_one_line_error("mc --albedo 0.5 --seed 99999999999999999999999", "--seed");
+    // --help is not an error.
+    const CliRun h = run("--help");
+    EXPECT_EQ(h.rc, 0) << h.out;
+}

@@ -81,8 +81,8 @@ struct MaterialArgs {
         app->add_option("--concentration", concentration, "scale all coefficients (dilution), default 1");
         if (with_model) app->add_option("--model", model, "dipole | burley | multipole | mc");
         app->add_option("--thickness", thickness, "slab thickness in mm for --model multipole / mc");
-        app->add_option("--samples", samples, "Monte Carlo photons per channel (--model mc)");
-        app->add_option("--seed", seed, "Monte Carlo seed");
+        app->add_option("--samples", samples, "Monte Carlo photons per channel (--model mc)")->check(cli::NonNegativeInteger);
+        app->add_option("--seed", seed, "Monte Carlo seed")->check(cli::NonNegativeInteger);
         app->add_option("--bins", bins, "Monte Carlo radial bins");
     }
 
@@ -256,8 +256,8 @@ int main(int argc, char** argv) {
     mc->add_option("--eta", mc_eta, "relative index of refraction (1 = index matched)");
     mc->add_option("--cos-incidence", mc_mu, "incidence cosine mu0 in (0, 1]");
     mc->add_option("--thickness", mc_thick, "slab thickness in mm (default: half-space)");
-    mc->add_option("--samples", mc_samples, "photons");
-    mc->add_option("--seed", mc_seed, "seed");
+    mc->add_option("--samples", mc_samples, "photons")->check(cli::NonNegativeInteger);
+    mc->add_option("--seed", mc_seed, "seed")->check(cli::NonNegativeInteger);
     mc->add_flag("--json", mc_json, "JSON output");
 
     // ---- report
@@ -270,7 +270,7 @@ int main(int argc, char** argv) {
     double rep_texel_mm = 0.25;
     uint32_t rep_size = 1024;
     rep->add_option("--texel-mm", rep_texel_mm, "renderer cost: irradiance texel size in mm (default 0.25)");
-    rep->add_option("--irradiance-size", rep_size, "renderer cost: irradiance texture size (default 1024)");
+    rep->add_option("--irradiance-size", rep_size, "renderer cost: irradiance texture size (default 1024)")->check(cli::NonNegativeInteger);
     rep->add_option("--csv", rep_csv, "also write the K table as CSV");
     rep->add_option("--plot", rep_plot, "PNG prefix: <prefix>-profile.png and <prefix>-error.png");
 
