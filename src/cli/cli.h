@@ -14,7 +14,7 @@
 // It reads "-1" into an unsigned option as 2^N - 1, so add cli::NonNegativeInteger to unsigned
 // options; add cli::PositiveFinite / cli::NonNegativeFinite to floating options (CLI11 accepts
 // "nan" and "inf"), CLI::Range(lo, hi) to signed integers. Sizes "WxH": cli::parse_size.
-// Header-only: programs link only CLI11.
+// Header-only: programs link only CLI11 (and include src/sss/one_line.h, header-only too).
 #pragma once
 
 #include <charconv>
@@ -28,22 +28,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include "sss/one_line.h"
+
 namespace cli {
 
-// Folds a message onto one line (newlines and tabs become "; " and spaces) and trims it.
-inline std::string one_line(std::string_view text) {
-    std::string s;
-    for (char c : text) {
-        if (c == '\n' || c == '\r') {
-            while (!s.empty() && s.back() == ' ') s.pop_back();
-            if (!s.empty() && s.back() != ';') s += "; ";
-        } else {
-            s += c == '\t' ? ' ' : c;
-        }
-    }
-    while (!s.empty() && (s.back() == ' ' || s.back() == ';')) s.pop_back();
-    return s;
-}
+using sss::one_line;  // line breaks -> "; " (src/sss/one_line.h, shared with the error types)
 
 // "<program>: error: <message>" on stderr, one line.
 inline void print_error(std::string_view program, std::string_view message) {

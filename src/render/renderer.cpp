@@ -238,6 +238,12 @@ namespace {
 
 std::string mib_str(uint64_t bytes) { return std::to_string((bytes + (1u << 20) - 1) >> 20) + " MiB"; }
 
+// GPU memory the renderer may plan for: kMaxGpuBytes, and 3/4 of the largest device-local heap.
+uint64_t memory_budget(const gpu::Context& ctx) {
+    const uint64_t heap = ctx.largest_device_local_heap();
+    return std::min<uint64_t>(kMaxGpuBytes, heap ? heap / 4 * 3 : kMaxGpuBytes);
+}
+
 }  // namespace
 
 // Refused before anything is allocated: what the device cannot hold (its image size limit) and
@@ -256,6 +262,14 @@ void Renderer::check_device_limits() {
                                  std::to_string((*img)->height) + ", larger than the device's limit of " +
                                  std::to_string(max_side) + " texels a side (" + ctx_.device_name() + ")");
     }
+    uint64_t textures = 0;  // RGBA8, uploaded by the constructor right after this check
+    for (const Object& o : scene_.objects)
+        for (const auto* img : {&o.material.albedo_texture, &o.material.normal_texture, &o.material.specular_texture})
+            if (*img) textures += uint64_t((*img)->width) * uint64_t((*img)->height) * 4;
+    const uint64_t budget = memory_budget(ctx_);
+    if (textures > budget)
+        throw SceneError(scene_.origin + ": textures need " + mib_str(textures) + " of GPU memory, more than the limit of " +
+                         mib_str(budget) + " (" + ctx_.device_name() + ")");
     uint64_t shadow_bytes = 0;
     for (const Light& l : scene_.lights)
         if (l.cast_shadows) {
@@ -291,8 +305,7 @@ void Renderer::check_frame_memory(const FramePlan& plan) const {
     }
     uint64_t total = texture_bytes_ + uint64_t(plan.options.width) * plan.options.height * 4;  // + read-back staging
     for (const auto& [name, b] : bytes) total += b;
-    const uint64_t heap = ctx_.largest_device_local_heap();
-    const uint64_t budget = std::min<uint64_t>(kMaxGpuBytes, heap ? heap / 4 * 3 : kMaxGpuBytes);
+    const uint64_t budget = memory_budget(ctx_);
     if (total > budget)
         throw gpu::VulkanError("the frame needs about " + mib_str(total) + " of GPU memory (" + std::to_string(plan.options.width) +
                                    "x" + std::to_string(plan.options.height) + " frame, shadow maps, atlases, textures), more than the limit of " +

@@ -20,13 +20,6 @@ namespace scene {
 
 namespace {
 
-std::string one_line(std::string s) {
-    while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) s.pop_back();
-    for (char& ch : s)
-        if (ch == '\n' || ch == '\r') ch = ';';
-    return s;
-}
-
 [[noreturn]] void fail(const std::filesystem::path& path, const std::string& problem) {
     throw SceneError(path.string() + ": " + problem);
 }
@@ -341,9 +334,9 @@ Mesh parse_gltf_mesh(std::string_view bytes, const std::filesystem::path& path, 
                                                 unsigned(bytes.size()), base_dir)
                     : gltf.LoadASCIIFromString(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), base_dir);
     } catch (const std::exception& e) {  // tinygltf lets some of nlohmann's and the allocator's through
-        fail(path, "not a valid glTF " + std::string(binary ? "binary" : "file") + ": " + one_line(e.what()));
+        fail(path, "not a valid glTF " + std::string(binary ? "binary" : "file") + ": " + sss::one_line(e.what()));
     }
-    if (!ok) fail(path, "not a valid glTF " + std::string(binary ? "binary" : "file") + (err.empty() ? "" : ": " + one_line(err)));
+    if (!ok) fail(path, "not a valid glTF " + std::string(binary ? "binary" : "file") + (err.empty() ? "" : ": " + sss::one_line(err)));
     for (const auto& ext : model.extensionsRequired)
         if (ext == "KHR_draco_mesh_compression")
             fail(path, "Draco-compressed meshes (KHR_draco_mesh_compression) are not supported; export uncompressed");

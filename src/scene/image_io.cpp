@@ -12,15 +12,8 @@ namespace scene {
 
 namespace {
 
-std::string one_line(std::string s) {
-    while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
-    for (char& ch : s)
-        if (ch == '\n' || ch == '\r') ch = ';';
-    return s;
-}
-
 [[noreturn]] void fail(const std::filesystem::path& path, const std::string& problem, const std::string& detail) {
-    throw SceneError(path.string() + ": " + problem + (detail.empty() ? "" : " (" + one_line(detail) + ")"));
+    throw SceneError(path.string() + ": " + problem + (detail.empty() ? "" : " (" + sss::one_line(detail) + ")"));
 }
 
 void write_rgba(const std::filesystem::path& path, int w, int h, OIIO::TypeDesc type, const void* pixels, size_t count) {

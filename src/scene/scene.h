@@ -18,8 +18,9 @@
 namespace scene {
 
 // One-line, user-facing error about the scene or its inputs ("file: field: problem").
+// The text is folded onto one line (sss::one_line): file contents may hold newlines.
 struct SceneError : std::runtime_error {
-    using std::runtime_error::runtime_error;
+    explicit SceneError(const std::string& what) : std::runtime_error(sss::one_line(what)) {}
 };
 
 struct Vertex {

@@ -16,11 +16,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sss/one_line.h"
+
 namespace sss {
 
 // One-line, user-facing error ("file: field: problem"). Library code throws, programs print it.
 struct Error : std::runtime_error {
-    using std::runtime_error::runtime_error;
+    explicit Error(const std::string& what) : std::runtime_error(one_line(what)) {}
 };
 
 using Rgb = std::array<double, 3>;

@@ -319,3 +319,18 @@ TEST(SceneHardening, ProceduralMeshesBeyondTheLimitsAreRefusedUpFront) {
     expect_refused([&] { parse(R"({"procedural": "bust", "resolution": 1024})"); }, {"resolution", "[16, 512]"});
     expect_refused([&] { parse(R"({"procedural": "sphere", "segments": 2048})"); }, {"segments", "[4, 1024]"});
 }
+
+// Found by fuzz_scene (build-fuzz/artifacts/scene/crash-4602...): a JSON key holding an escaped
+// newline ("positio\n") went verbatim into the "unknown key" message, which then had two lines.
+// Every SceneError and sss::Error now folds its text onto one line.
+TEST(SceneHardening, NewlinesInFileTextStayOnOneLine) {
+    expect_refused([] {
+        scene::parse_scene_json(R"({"schema": "skin-scene/1", "lights": [{"type": "point", "positio\n\r\n": [0, 0, 0]}],
+                                   "objects": [{"mesh": {"procedural": "sphere"}}]})", ".", "scene.json");
+    }, {"scene.json", "lights[0]", "unknown key \"positio;"});
+    expect_refused([] {
+        scene::parse_scene_json(R"({"schema": "skin-scene/1", "objects": [{"name": "a\nb", "mesh": {"procedural": "sphere"}},
+                                   {"name": "a\nb", "mesh": {"procedural": "sphere"}}]})", ".", "scene.json");
+    }, {"\"a; b\" is already used"});
+    EXPECT_EQ(std::string(sss::Error("x\ny\n").what()), "x; y");
+}
