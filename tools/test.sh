@@ -14,14 +14,13 @@ if [ "${1:-}" = "--sanitize" ]; then
   cmake -S "$root" -B "$root/build-sanitize" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
         -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 -DSKIN_SANITIZE=ON >/dev/null
   read -r -a targets <<<"${SANITIZE_TARGETS:-all}"
-  cmake --build "$root/build-sanitize" -j"$(nproc)" --target "${targets[@]}"
+  cmake --build "$root/build-sanitize" -j"$(nproc)" --target "${targets[@]}" skin_keep_loaded
   cd "$root/build-sanitize"
-  # The Vulkan loader unloads the driver at vkDestroyInstance, before LeakSanitizer looks; preloaded,
-  # lavapipe stays mapped, so its own leaks are named (and suppressed by lsan.supp) instead of
-  # showing as "<unknown module>".
-  lvp=$(ls /usr/lib/*/libvulkan_lvp.so 2>/dev/null | head -n 1 || true)
+  # The Vulkan loader unloads the driver and the layers at vkDestroyInstance, before LeakSanitizer
+  # looks; libskin_keep_loaded.so keeps lavapipe and the validation layer mapped, so their own
+  # leaks are named (and suppressed by lsan.supp) instead of showing as "<unknown module>".
   # NOT_BUILT: tests of binaries left out by SANITIZE_TARGETS.
-  LD_PRELOAD="${lvp}" ctest --output-on-failure -j2 -E NOT_BUILT "$@"
+  LD_PRELOAD="$root/build-sanitize/lib/libskin_keep_loaded.so" ctest --output-on-failure -j2 -E NOT_BUILT "$@"
   exit 0
 fi
 bash "$root/tools/build.sh"
