@@ -8,7 +8,7 @@
 //     float exposure = 1;
 //     app.add_option("--exposure", exposure, "...")->check(cli::PositiveFinite);
 //     if (const auto rc = cli::parse(app, argc, argv, "my-tool")) return *rc;
-//     // ... then the work, with its own try/catch that prints cli::error_line("my-tool", e.what()) ...
+//     try { ... the work ... } catch (const std::exception& e) { cli::print_error("my-tool", e.what()); return 1; }
 //
 // Numbers: CLI11 already refuses "abc" and out-of-range integers ("4294967296" for a uint32_t).
 // It reads "-1" into an unsigned option as 2^N - 1, so add cli::NonNegativeInteger to unsigned

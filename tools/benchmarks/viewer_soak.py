@@ -22,7 +22,7 @@ a = ap.parse_args()
 
 w, h = (int(v) for v in a.size.split("x"))
 sizes = [(w, h), (w * 3 // 2, h * 3 // 2), (w // 2 + 16, h // 2 + 16)]
-args = [a.viewer, "--size", a.size, "--frames", str(a.frames), "--irradiance-size", "256"]
+args = [a.viewer, "--size", a.size, "--frames", str(a.frames), "--irradiance-size", "256", "--no-vsync"]
 for k, f in enumerate(range(a.resize_every, a.frames, a.resize_every)):
     sw, sh = sizes[(k + 1) % len(sizes)]
     args += ["--resize-at", f"{f}:{sw}x{sh}"]
