@@ -175,3 +175,19 @@ TEST_F(CaptureBadInput, DuplicateObjectNamesAreRefused) {
 
 // /dev/zero as the scene itself (mesh, texture and profile fields: tests/scene).
 TEST_F(CaptureBadInput, DevZeroAsSceneIsRefused) { expect_error("--scene /dev/zero", "not a regular file"); }
+
+// Shutdown order: with best-practices validation on, no object may still reference freed memory
+// (gpu::Buffer and gpu::Image used to free their memory before the buffer or image: 18 "[ CHASSIS ]
+// VkBuffer ... freed memory" warnings on the default scene). Other best-practice hints (small
+// allocations) are performance advice and are not counted here.
+TEST(CaptureShutdown, NoObjectOutlivesItsMemoryUnderBestPractices) {
+    const fs::path out = fs::path(SKIN_TEST_OUTPUT) / "best-practices.png";
+    for (const char* scene : {"default.json", "slab.json", "sphere.json"}) {
+        const auto r = run_command("VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_BEST_PRACTICES_EXT " + std::string(SKIN_CAPTURE) +
+                                   " --validation --size 64x48 --scene " + SKIN_SOURCE_DIR + "/assets/scenes/" + scene +
+                                   " --out " + out.string());
+        EXPECT_NE(r.output.find("frame (GPU)"), std::string::npos) << scene << ": did not render\n" << r.output;
+        EXPECT_EQ(r.output.find("CHASSIS"), std::string::npos) << scene << "\n" << r.output;
+        EXPECT_EQ(r.output.find("freed"), std::string::npos) << scene << "\n" << r.output;
+    }
+}
