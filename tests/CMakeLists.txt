@@ -5,3 +5,6 @@ add_subdirectory(scene)
 add_subdirectory(bench)    # sss-bench: metrics, cache, sweep table, the quick sweep
 add_subdirectory(render)
 add_subdirectory(reference)
+if(SKIN_FUZZ)
+  add_subdirectory(fuzz)   # libFuzzer targets (tools/fuzz.sh)
+endif()

@@ -188,3 +188,13 @@ TEST(ReferenceProfileModel, DipoleOfAMediumIntegratesToItsTotalReflectance) {
         EXPECT_NEAR(M[c], R[c], 0.003 * R[c] + 3 * se[c]);  // the 1e-5 tail cut-off and the table
     }
 }
+
+TEST(ReferenceBadInput, ArgumentErrorsAreOneLineExitOne) {
+    for (const char* args : {"--bogus", "--method foo --json", "--size", "--size 0x10 --json", "--exposure nan --json",
+                             "--samples abc --json", "--profile-model nope --json", "--seed -1 --json"}) {
+        const auto [rc, out] = run(std::string(SSS_REFERENCE) + " " + args);
+        EXPECT_EQ(rc, 1) << args;
+        EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << args << ": " << out;
+        EXPECT_EQ(out.rfind("sss-reference: error: ", 0), 0u) << args << ": " << out;
+    }
+}

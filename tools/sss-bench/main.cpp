@@ -20,6 +20,8 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+
+#include "cli/cli.h"
 #include <nlohmann/json.hpp>
 
 #include "gpu/context.h"
@@ -720,18 +722,7 @@ int main(int argc, char** argv) {
     app.add_flag("--no-plot", a.no_plot, "do not make the Pareto plot");
     app.add_flag("--no-heatmaps", a.no_heatmaps, "do not write heat maps");
     a.cache = SSS_BENCH_DEFAULT_CACHE;
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::CallForHelp& e) {
-        return app.exit(e);
-    } catch (const CLI::CallForAllHelp& e) {
-        return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-        std::string what = e.what();
-        std::replace(what.begin(), what.end(), '\n', ' ');
-        std::fprintf(stderr, "sss-bench: error: %s\n", what.c_str());
-        return 1;
-    }
+    if (const auto rc = cli::parse(app, argc, argv, "sss-bench")) return *rc;
     if (a.quick) {
         if (app.count("--size") == 0) a.size = "160x90";
         if (app.count("--frames") == 0) a.frames = 2;

@@ -2,6 +2,8 @@
 // Subcommands: fit, profile, mc, report, list. See docs/physics.md for usage and the physics.
 #include <CLI/CLI.hpp>
 
+#include "cli/cli.h"
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -101,7 +103,7 @@ struct MaterialArgs {
         if (with_model) app->add_option("--model", model, "dipole | burley | multipole | mc");
         app->add_option("--thickness", thickness, "slab thickness in mm for --model multipole / mc");
         app->add_option("--samples", samples_text, "Monte Carlo photons per channel (--model mc, default 200000)");
-        app->add_option("--seed", seed, "Monte Carlo seed");
+        app->add_option("--seed", seed, "Monte Carlo seed")->check(cli::NonNegativeInteger);
         app->add_option("--bins", bins, "Monte Carlo radial bins");
     }
 
@@ -292,7 +294,7 @@ int main(int argc, char** argv) {
     mc->add_option("--cos-incidence", mc_mu, "incidence cosine mu0 in (0, 1]");
     mc->add_option("--thickness", mc_thick, "slab thickness in mm (default: half-space)");
     mc->add_option("--samples", mc_samples_text, "photons (default 100000)");
-    mc->add_option("--seed", mc_seed, "seed");
+    mc->add_option("--seed", mc_seed, "seed")->check(cli::NonNegativeInteger);
     mc->add_flag("--json", mc_json, "JSON output");
 
     // ---- report
@@ -305,22 +307,13 @@ int main(int argc, char** argv) {
     double rep_texel_mm = 0.25;
     uint32_t rep_size = 1024;
     rep->add_option("--texel-mm", rep_texel_mm, "renderer cost: irradiance texel size in mm (default 0.25)");
-    rep->add_option("--irradiance-size", rep_size, "renderer cost: irradiance texture size (default 1024)");
+    rep->add_option("--irradiance-size", rep_size, "renderer cost: irradiance texture size (default 1024)")->check(cli::NonNegativeInteger);
     rep->add_option("--csv", rep_csv, "also write the K table as CSV");
     rep->add_option("--plot", rep_plot, "PNG prefix: <prefix>-profile.png and <prefix>-error.png");
 
     auto* lst = app.add_subcommand("list", "list the media");
 
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::CallForHelp& e) {
-        return app.exit(e);
-    } catch (const CLI::CallForAllHelp& e) {
-        return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-        std::cerr << "sss-fit: error: " << e.what() << "\n";
-        return 1;
-    }
+    if (const auto rc = cli::parse(app, argc, argv, "sss-fit")) return *rc;
 
     try {
         if (lst->parsed()) return cmd_list();
@@ -661,10 +654,7 @@ int main(int argc, char** argv) {
             return 0;
         }
     } catch (const std::exception& e) {
-        std::string msg = e.what();
-        for (char& ch : msg)
-            if (ch == '\n') ch = ' ';
-        std::cerr << "sss-fit: error: " << msg << "\n";
+        cli::print_error("sss-fit", e.what());
         return 1;
     }
     return 1;

@@ -6,11 +6,12 @@
 #include <cstdio>
 #include <iostream>
 #include <mutex>
-#include <regex>
+#include <tuple>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "cli/cli.h"
 #include "reference/frame.h"
 #include "scene/image_io.h"
 #include "scene/scene_loader.h"
@@ -65,29 +66,17 @@ int main(int argc, char** argv) {
     app.add_option("--tangent-share", opt.tangent_share, "share of probe samples along each tangent axis (0 .. 0.5; pbrt-v4: 0.25)")->capture_default_str();
     app.add_option("--epsilon", opt.epsilon, "hierarchical: solid-angle tolerance of a node used whole (sr)")->capture_default_str();
     app.add_option("--sample-spacing", opt.sample_spacing_mm, "hierarchical: irradiance sample spacing in mm (0: automatic)");
-    app.add_option("--photons", opt.photons, "photon: photons per light")->capture_default_str();
+    app.add_option("--photons", opt.photons, "photon: photons per light")->check(cli::NonNegativeInteger)->capture_default_str();
     app.add_option("--gather-radius", opt.gather_radius_mm, "photon: density-estimation radius in mm (0: automatic)");
     app.add_option("--time-limit", opt.time_limit_s, "seconds; stop with an error if the estimate cannot finish in time");
-    app.add_option("--seed", opt.seed, "random seed (results are deterministic per seed)")->capture_default_str();
-    app.add_option("--exposure", exposure, "exposure for the PNG")->capture_default_str();
+    app.add_option("--seed", opt.seed, "random seed (results are deterministic per seed)")->check(cli::NonNegativeInteger)->capture_default_str();
+    app.add_option("--exposure", exposure, "exposure for the PNG")->check(cli::PositiveFinite)->capture_default_str();
     app.add_flag("--json", json, "print settings, sample counts, timings and the reference's own error as JSON");
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::CallForHelp& e) {
-        return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-        std::fprintf(stderr, "sss-reference: error: %s\n", e.what());
-        return 1;
-    }
+    if (const auto rc = cli::parse(app, argc, argv, "sss-reference")) return *rc;
 
     ProgressBar bar;
     try {
-        std::smatch m;
-        if (!std::regex_match(size, m, std::regex(R"((\d{1,5})x(\d{1,5}))")) || std::stoul(m[1]) == 0 ||
-            std::stoul(m[2]) == 0 || std::stoul(m[1]) > 16384 || std::stoul(m[2]) > 16384)
-            throw std::runtime_error("--size: expected WxH with 1..16384, got '" + size + "'");
-        opt.width = uint32_t(std::stoul(m[1]));
-        opt.height = uint32_t(std::stoul(m[2]));
+        std::tie(opt.width, opt.height) = cli::parse_size(size, "--size");
         opt.method = reference::parse_method(method);
         opt.profile_model = reference::parse_profile_model(model);
         if (opt.brute_samples < 1 || opt.brute_samples > 1 << 20) throw std::runtime_error("--samples: expected 1..1048576");
@@ -121,7 +110,7 @@ int main(int argc, char** argv) {
         return 0;
     } catch (const std::exception& e) {
         bar.finish(false);
-        std::fprintf(stderr, "sss-reference: error: %s\n", e.what());
+        cli::print_error("sss-reference", e.what());
         return 1;
     }
 }
