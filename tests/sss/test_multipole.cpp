@@ -180,13 +180,16 @@ TEST(Layers, ThinSlabAgainstMonteCarloAtEta14) {
         const Slab s(sps, sa, d, 1.4, 1.4);
         McOptions o = half_space(sps, sa, 0.0, 1.4);
         o.layers[0].thickness_mm = d;
-        o.samples = 40000;
+        o.samples = 200000;
         o.seed = 1401;
         const McResult mc = run_monte_carlo(o);
         const double eR = s.total_R() - mc.total_reflectance, eT = s.total_T() - mc.transmittance;
         std::printf("[multipole] eta 1.4 slab d = %g mfp: model R %.4f T %.4f | MC R %.4f +- %.4f T %.4f +- %.4f | error R %+.4f T %+.4f\n",
                     k.d_mfp, s.total_R(), s.total_T(), mc.total_reflectance, mc.standard_error, mc.transmittance, mc.transmittance_error, eR, eT);
-        EXPECT_LT(std::abs(eR), k.bound_R) << k.d_mfp;
-        EXPECT_LT(std::abs(eT), k.bound_T) << k.d_mfp;
+        // The MC is an estimate too: its own 3 standard errors are added to the model's bound (the
+        // same seed draws another sample under another compiler's exp/log: clang's 40 000-photon
+        // run put T at d = 1 mfp 2.2 s.e. from gcc's).
+        EXPECT_LT(std::abs(eR), k.bound_R + 3 * mc.standard_error) << k.d_mfp;
+        EXPECT_LT(std::abs(eT), k.bound_T + 3 * mc.transmittance_error) << k.d_mfp;
     }
 }
