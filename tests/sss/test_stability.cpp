@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "sss/profile.h"
 #include "sss/diffusion.h"
 #include "sss/fit.h"
 #include "sss/model.h"
@@ -137,4 +138,18 @@ TEST(Stability, InvalidParametersGiveErrorsNamingThem) {
                   .find("layers[0].thickness_mm"),
               std::string::npos);
     EXPECT_NE(message([] { parse_layer_file_text("{\"layers\": [", "f.json"); }).find("malformed"), std::string::npos);
+}
+
+// Found by fuzz_profile: a number beyond the range of a double is nlohmann's out_of_range, not a
+// parse_error; it must be the loader's one-line error, not an uncaught exception.
+TEST(Stability, ProfileNumberOutOfRangeIsAOneLineError) {
+    const std::string text = R"({"schema": "sss-profile/1", "units": "mm", "eta": 0.31E198777725412685, "gaussians": []})";
+    try {
+        sss::parse_profile_json(text, "overflow.json");
+        FAIL() << "accepted a number out of range";
+    } catch (const sss::Error& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("overflow.json: json: malformed JSON"), std::string::npos) << what;
+        EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
 }
