@@ -27,7 +27,9 @@ mkdir -p "$b/logs"
 run_one() {
   local t=$1
   mkdir -p "$b/corpus/$t" "$b/artifacts/$t"
-  if "$b/bin/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 -print_final_stats=1 \
+  # FUZZ_SEED: libFuzzer's random seed (0, the default, picks one); CI fixes it so that its
+  # 60-second runs are reproducible, longer local runs explore with fresh seeds.
+  if "$b/bin/fuzz_$t" -seed="${FUZZ_SEED:-0}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 -print_final_stats=1 \
        -artifact_prefix="$b/artifacts/$t/" "$b/corpus/$t" "$b/seeds/$t" >"$b/logs/$t.log" 2>&1; then
     local runs
     runs=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$b/logs/$t.log" | awk '{print $2}')
