@@ -81,8 +81,10 @@ DiffusionProfile parse_profile_json(std::string_view text, std::string_view orig
         // Only the byte position: the parser's message quotes the input, which for a binary file
         // would echo its bytes to the terminal.
         fail(origin, "json", "malformed JSON (parse error at byte " + std::to_string(e.byte) + ")");
-    } catch (const nlohmann::json::exception&) {  // out_of_range: a number such as 1e999 (found by fuzz_profile)
-        fail(origin, "json", "malformed JSON (a number out of the range of a double)");
+    } catch (const nlohmann::json::exception& e) {
+        // out_of_range: a number such as 1e999 (found by fuzz_profile). Its message quotes only the
+        // number's token, which is printable ("number overflow parsing '1e999'").
+        fail(origin, "json", "malformed JSON (" + std::string(e.what()) + ")");
     }
     if (!j.is_object()) fail(origin, "json", "expected an object at top level");
     if (!j.contains("schema") || j["schema"] != "sss-profile/1")
