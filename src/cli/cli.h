@@ -60,29 +60,24 @@ inline std::optional<int> parse(CLI::App& app, int argc, char** argv, std::strin
     return parse(app, argc, const_cast<const char* const*>(argv), program);
 }
 
-// Floating-point option checks (CLI11 reads "nan", "inf" and "-1" as numbers).
-inline const CLI::Validator PositiveFinite(
-    [](std::string& s) -> std::string {
-        double v = 0;
-        try {
-            v = std::stod(s);
-        } catch (const std::exception&) {
-            return "expected a number, got '" + s + "'";
-        }
-        return std::isfinite(v) && v > 0 ? std::string() : "must be a finite number > 0, got '" + s + "'";
-    },
-    "POSITIVE");
-inline const CLI::Validator NonNegativeFinite(
-    [](std::string& s) -> std::string {
-        double v = 0;
-        try {
-            v = std::stod(s);
-        } catch (const std::exception&) {
-            return "expected a number, got '" + s + "'";
-        }
-        return std::isfinite(v) && v >= 0 ? std::string() : "must be a finite number >= 0, got '" + s + "'";
-    },
-    "NON-NEGATIVE");
+// Floating-point option checks (CLI11 reads "nan", "inf" and "-1" as numbers): finite and above
+// zero (or at least zero when zero_allowed).
+inline CLI::Validator finite_number_check(bool zero_allowed, const char* name) {
+    return CLI::Validator(
+        [zero_allowed](std::string& s) -> std::string {
+            double v = 0;
+            try {
+                v = std::stod(s);
+            } catch (const std::exception&) {
+                return "expected a number, got '" + s + "'";
+            }
+            if (std::isfinite(v) && (v > 0 || (zero_allowed && v == 0))) return std::string();
+            return std::string("must be a finite number ") + (zero_allowed ? ">= 0" : "> 0") + ", got '" + s + "'";
+        },
+        name);
+}
+inline const CLI::Validator PositiveFinite = finite_number_check(false, "POSITIVE");
+inline const CLI::Validator NonNegativeFinite = finite_number_check(true, "NON-NEGATIVE");
 
 // Unsigned options: digits only (no sign), so "-1" is not read as 2^N - 1.
 inline const CLI::Validator NonNegativeInteger(

@@ -287,8 +287,10 @@ public:
                 s.profile_model == sss::ModelKind::Gaussians
                     ? RadialProfile::from_gaussians(*objects[oi].material.profile)
                     : RadialProfile::from_model(medium_of(objects[oi], s.profile_model)));
-            o.full = std::make_unique<RadialSampler>(*o.profile, 0.0, false);
-            if (!s.hierarchical) continue;
+            if (!s.hierarchical) {  // brute samples the whole profile; hierarchical only its near part
+                o.full = std::make_unique<RadialSampler>(*o.profile, 0.0, false);
+                continue;
+            }
             // Sample spacing: a sixteenth of the profile's widest scale, within the sample budget.
             const double area = geo.surface_area_mm2(int(oi));
             double h = s.sample_spacing_mm;

@@ -10,25 +10,39 @@ double ImageError::worst_relative_rms() const {
     return std::max({channel[0].relative_rms, channel[1].relative_rms, channel[2].relative_rms});
 }
 
-ImageError compare_images(const scene::ImageRgba32f& a, const scene::ImageRgba32f& b, const std::vector<bool>& mask) {
+std::array<std::vector<double>, 3> pixel_relative_errors(const scene::ImageRgba32f& a, const scene::ImageRgba32f& b,
+                                                         const std::vector<bool>& mask) {
     if (a.width != b.width || a.height != b.height || mask.size() != size_t(a.width) * a.height)
         throw std::runtime_error("compare_images: images and mask differ in size");
+    const size_t pixels = size_t(std::count(mask.begin(), mask.end(), true));
+    std::array<std::vector<double>, 3> out;
+    for (int c = 0; c < 3; ++c) {
+        double mean_b = 0;
+        for (size_t i = 0; i < mask.size(); ++i)
+            if (mask[i]) mean_b += b.rgba[4 * i + c];
+        const double guard = std::max(0.05 * mean_b / double(std::max<size_t>(pixels, 1)), 1e-30);
+        out[c].assign(mask.size(), 0.0);
+        for (size_t i = 0; i < mask.size(); ++i)
+            if (mask[i])
+                out[c][i] = std::abs(double(a.rgba[4 * i + c]) - b.rgba[4 * i + c]) / std::max(double(b.rgba[4 * i + c]), guard);
+    }
+    return out;
+}
+
+ImageError compare_images(const scene::ImageRgba32f& a, const scene::ImageRgba32f& b, const std::vector<bool>& mask) {
+    const auto errors = pixel_relative_errors(a, b, mask);
     ImageError out;
     for (size_t i = 0; i < mask.size(); ++i) out.pixels += mask[i];
     if (out.pixels == 0) return out;
     for (int c = 0; c < 3; ++c) {
-        double mean_b = 0, sum_a = 0;
-        for (size_t i = 0; i < mask.size(); ++i)
-            if (mask[i]) mean_b += b.rgba[4 * i + c], sum_a += a.rgba[4 * i + c];
-        const double guard = std::max(0.05 * mean_b / double(out.pixels), 1e-30);
+        double sum_a = 0, sum_b = 0, sq = 0;
         std::vector<double> rel;
         rel.reserve(out.pixels);
-        double sq = 0;
         for (size_t i = 0; i < mask.size(); ++i) {
             if (!mask[i]) continue;
-            const double r = std::abs(double(a.rgba[4 * i + c]) - b.rgba[4 * i + c]) / std::max(double(b.rgba[4 * i + c]), guard);
-            rel.push_back(r);
-            sq += r * r;
+            sum_a += a.rgba[4 * i + c], sum_b += b.rgba[4 * i + c];
+            rel.push_back(errors[c][i]);
+            sq += errors[c][i] * errors[c][i];
         }
         std::sort(rel.begin(), rel.end());
         ChannelError& e = out.channel[c];
@@ -39,7 +53,7 @@ ImageError compare_images(const scene::ImageRgba32f& a, const scene::ImageRgba32
         double sq99 = 0;
         for (size_t i = 0; i < kept; ++i) sq99 += rel[i] * rel[i];
         e.relative_rms_99 = std::sqrt(sq99 / double(kept));
-        e.mean_ratio = mean_b > 0 ? sum_a / mean_b : 0.0;
+        e.mean_ratio = sum_b > 0 ? sum_a / sum_b : 0.0;
     }
     return out;
 }

@@ -22,6 +22,11 @@ struct ImageError {
     double worst_relative_rms() const;
 };
 
+// Per pixel and channel, |a − b| / max(b, guard) where the mask holds (NaN stays NaN), 0 elsewhere;
+// the guard as above. compare_images summarises these; sss-bench draws them as heat maps.
+std::array<std::vector<double>, 3> pixel_relative_errors(const scene::ImageRgba32f& a, const scene::ImageRgba32f& b,
+                                                         const std::vector<bool>& mask);
+
 ImageError compare_images(const scene::ImageRgba32f& a, const scene::ImageRgba32f& b, const std::vector<bool>& mask);
 
 }  // namespace reference

@@ -20,13 +20,8 @@ ErrorImage error_image(const scene::ImageRgba32f& test, const scene::ImageRgba32
     const size_t n = size_t(ref.width) * ref.height;
     if (test.width != ref.width || test.height != ref.height || mask.compare.size() != n || mask.object.size() != n)
         throw std::runtime_error("error_image: images and mask differ in size");
-    // The guard: 5 % of the reference's mean over the compared pixels (reference::compare_images).
-    double guard[3] = {0, 0, 0};
-    const size_t count = mask.count();
-    for (size_t p = 0; p < n; ++p)
-        if (mask.compare[p])
-            for (int c = 0; c < 3; ++c) guard[c] += ref.rgba[p * 4 + c];
-    for (double& g : guard) g = std::max(0.05 * g / double(std::max<size_t>(count, 1)), 1e-30);
+    // The same per-pixel error compare_images summarises.
+    const auto errors = reference::pixel_relative_errors(test, ref, mask.compare);
     ErrorImage img;
     img.width = ref.width, img.height = ref.height;
     img.error.assign(n, ErrorImage::kBackground);
@@ -37,8 +32,7 @@ ErrorImage error_image(const scene::ImageRgba32f& test, const scene::ImageRgba32
         }
         double worst = 0;
         for (int c = 0; c < 3; ++c) {
-            const double r = ref.rgba[p * 4 + c];
-            const double e = std::abs(double(test.rgba[p * 4 + c]) - r) / std::max(r, guard[c]);
+            const double e = errors[c][p];
             worst = std::isnan(e) || std::isnan(worst) ? std::numeric_limits<double>::quiet_NaN() : std::max(worst, e);
         }
         img.error[p] = float(worst);
