@@ -6,6 +6,7 @@
 #define MAX_LIGHTS 4
 #define MAX_LEVELS 8
 #define EXIT_BINS 16   // kExitBins in src/render/gpu_types.h
+#define TRANSMIT_ENTRIES 64  // kTransmitEntries in src/render/gpu_types.h
 #define PI 3.14159265358979
 
 // Shader features a scene may not need: specialisation constants, so unused code is compiled out.
@@ -24,6 +25,7 @@ layout(constant_id = 9) const int SHADOW_SLOT_0 = -1;
 layout(constant_id = 10) const int SHADOW_SLOT_1 = -1;
 layout(constant_id = 11) const int SHADOW_SLOT_2 = -1;
 layout(constant_id = 12) const int SHADOW_SLOT_3 = -1;   // final.frag in texture space: write M(x)
+layout(constant_id = 13) const int TRANSMISSION = 0;     // 1: add transmitted_tex (light through thin parts)
 
 struct LightData {
     vec4 color;          // rgb * intensity; w = type (0 directional, 1 point, 2 spot)
@@ -31,6 +33,7 @@ struct LightData {
     vec4 direction;      // xyz direction of travel; w = cos(outer cone)
     vec4 params;         // x = cos(inner cone), y = world size of one shadow-map texel at the scene
     mat4 shadow_matrix;  // world -> light clip space
+    mat4 shadow_inverse; // light clip space -> world
 };
 
 layout(set = 0, binding = 0) uniform FrameBlock {
@@ -51,13 +54,18 @@ layout(set = 0, binding = 1) uniform ObjectBlock {
     vec4 unblurred_weight;  // rgb: weight of the unblurred irradiance (local diffuse: total reflectance)
     vec4 level_weight[MAX_LEVELS];
     vec4 exit_factor[EXIT_BINS];  // rgb: L/M (1/sr) at mu_o = (j + 1/2)/EXIT_BINS, from sss::exit_radiance_factor
+    vec4 transmit_step;     // rgb: mm between transmittance entries (0: none)
+    vec4 transmit_lights;   // per light: 1 when the plan includes its transmission
+    vec4 transmit_table[TRANSMIT_ENTRIES];  // rgb: T_c(j step_c) / R_c, from sss::make_transmittance_table
 } object;
 
 layout(set = 0, binding = 2) uniform sampler2D albedo_tex;
 layout(set = 0, binding = 3) uniform sampler2D normal_tex;
 layout(set = 0, binding = 4) uniform sampler2D specular_tex;
 layout(set = 0, binding = 5) uniform sampler2DShadow shadow_maps[MAX_LIGHTS];
+layout(set = 0, binding = 6) uniform sampler2D shadow_depth[MAX_LIGHTS];  // the same maps, depth values
 layout(set = 0, binding = 7) uniform sampler2D level_tex[MAX_LEVELS];
+layout(set = 0, binding = 8) uniform sampler2D transmitted_tex;  // transmission pass output
 
 // Unpolarised Fresnel reflectance of a smooth dielectric, light arriving from outside
 // (same formula as sss::fresnel_dielectric).
@@ -175,8 +183,8 @@ void prepare_shadows(vec3 P, vec3 Ngeom, vec3 fx, vec3 fy) {
 }
 #define PREPARE_SHADOWS(P, Ngeom) prepare_shadows(P, Ngeom, dFdx(P), dFdy(P))
 
-// Irradiance from light i at P (normal incidence, shadowed), with the direction L towards the light.
-vec3 light_irradiance(int i, vec3 P, out vec3 L) {
+// Irradiance from light i at P (normal incidence, unshadowed), with the direction L towards the light.
+vec3 light_irradiance_unshadowed(int i, vec3 P, out vec3 L) {
     LightData light = frame.lights[i];
     int type = int(light.color.w);
     vec3 E = light.color.rgb;
@@ -190,7 +198,59 @@ vec3 light_irradiance(int i, vec3 P, out vec3 L) {
             E *= c_inner > c_outer ? smoothstep(c_outer, c_inner, c) : step(c_outer, c);
         }
     }
-    return E * light_visibility[i];
+    return E;
+}
+vec3 light_irradiance(int i, vec3 P, out vec3 L) { return light_irradiance_unshadowed(i, P, L) * light_visibility[i]; }
+
+// ---- Transmission through thin parts (issue 10) -------------------------------------------------
+// Thickness along light i (mm): P's place in the light's depth map gives the surface nearest the
+// light on the ray through P; its depth, taken back to the world by the inverse light matrix, is
+// the entry point (Jimenez et al. 2010, "Real-time realistic skin translucency", thickness from
+// the shadow map). Nearest-texel depth: bilinear depth would blend across silhouettes.
+float light_thickness_mm(int i, vec3 P) {
+    int slot = shadow_slot(i);
+    LightData light = frame.lights[i];
+    vec4 c = light.shadow_matrix * vec4(P, 1.0);
+    c.xyz /= c.w;
+    float z = textureLod(shadow_depth[slot], c.xy * 0.5 + 0.5, 0.0).r;
+    if (!(z < c.z)) return 0.0;  // P itself is the nearest surface
+    vec4 q = light.shadow_inverse * vec4(c.xy, z, 1.0);
+    return length(P - q.xyz / q.w) * object.misc.x;
+}
+
+// T_c(d) / R_c from the CPU's table (linear between entries, 0 beyond the last: there T < 0.1 %
+// of R). Dividing by the channel's total reflectance R_c = sum_k w_k makes the Gaussian chain,
+// whose weights sum to R_c, return exactly T_c(d) E on a uniform slab.
+vec3 transmittance_over_reflectance(float d_mm) {
+    vec3 T = vec3(0.0);
+    for (int c = 0; c < 3; ++c) {
+        float step_mm = object.transmit_step[c];
+        if (step_mm <= 0.0) continue;
+        float t = d_mm / step_mm;
+        if (t >= float(TRANSMIT_ENTRIES - 1)) continue;
+        int j = int(t);
+        T[c] = mix(object.transmit_table[j][c], object.transmit_table[j + 1][c], t - float(j));
+    }
+    return T;
+}
+
+// Light that enters the far face and leaves at P, per unit of the profile's reflectance: for each
+// shadowed light with planned transmission, E_l cos(theta_b) (1 - s F(eta, cos theta_b)) T(d)/R,
+// d the thickness along the light. The far face's normal is taken as -Ngeom (parallel faces:
+// exact for a slab, and for the chords of a sphere by symmetry); a face towards the light
+// (cos theta_b <= 0) gets nothing, so the lit side is not counted twice.
+vec3 transmitted_back_irradiance(vec3 P, vec3 Ngeom, float s) {
+    vec3 sum = vec3(0.0);
+    for (int i = 0; i < LIGHT_COUNT; ++i) {
+        if (shadow_slot(i) < 0 || object.transmit_lights[i] <= 0.0) continue;
+        vec3 L;
+        vec3 E = light_irradiance_unshadowed(i, P, L);
+        float cb = -dot(Ngeom, L);
+        if (cb <= 0.0) continue;
+        sum += E * cb * (1.0 - s * fresnel_dielectric(object.material.z, cb)) *
+               transmittance_over_reflectance(light_thickness_mm(i, P));
+    }
+    return sum;
 }
 
 // Irradiance that enters the medium: sum_l E_l cos(theta_l) (1 - s F(eta, cos theta_l)), plus

@@ -22,6 +22,9 @@ void main() {
     vec3 V = view_vector(in_world);
     float s = specular_scale(in_uv);
     vec3 M = object.unblurred_weight.rgb * pre_scatter_albedo(in_uv) * transmitted_irradiance(in_world, N, Ng, s);
+    // Transmitted light (already times the pre-scatter albedo) for the unblurred weight, read from
+    // the transmission pass's texture; the levels carry it through the irradiance texture.
+    if (TRANSMISSION != 0) M += object.unblurred_weight.rgb * unpremultiply(texture(transmitted_tex, in_uv));
     if (DIFFUSE_TEXTURE_SPACE != 0)
         for (int k = 0; k < LEVEL_COUNT; ++k)
             M += object.level_weight[k].rgb * unpremultiply(texture(level_tex[k], in_uv));

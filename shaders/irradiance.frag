@@ -18,5 +18,8 @@ void main() {
     vec3 N = shading_normal(in_normal, in_tangent, in_uv);
     float s = specular_scale(in_uv);
     vec3 E = transmitted_irradiance(in_world, N, Ng, s);
-    out_irradiance = vec4(E * pre_scatter_albedo(in_uv), 1.0);
+    vec3 I = E * pre_scatter_albedo(in_uv);
+    // Light through thin parts, made by the transmission pass at this very texel (same size).
+    if (TRANSMISSION != 0) I += texelFetch(transmitted_tex, ivec2(gl_FragCoord.xy), 0).rgb;
+    out_irradiance = vec4(I, 1.0);
 }

@@ -34,7 +34,8 @@ std::string file_safe(const std::string& s) {
 
 int main(int argc, char** argv) {
     CLI::App app{"skin-capture: headless texture-space subsurface scattering renderer"};
-    std::string scene_path, out_png, out_exr, size = "1280x720", method = "texture", device, dump_dir;
+    std::string scene_path, out_png, out_exr, size = "1280x720", method = "texture", device, dump_dir,
+        transmission = "auto";
     uint32_t irradiance_size = 0;
     int bench = 0;
     bool explain = false, json = false, validation = false, no_stretch = false, no_specular = false, floor = false;
@@ -52,6 +53,9 @@ int main(int argc, char** argv) {
     app.add_option("--dump-passes", dump_dir, "write irradiance, stretch and blur levels as EXR into DIR");
     app.add_option("--device", device, "Vulkan device: gpu | cpu | index | name substring");
     app.add_flag("--validation", validation, "enable VK_LAYER_KHRONOS_validation; any message fails the run (exit 2)");
+    app.add_option("--transmission", transmission, "auto (the frame plan decides) | on | off: light through thin parts")
+        ->check(CLI::IsMember({"auto", "on", "off"}))
+        ->capture_default_str();
     app.add_flag("--no-stretch-correction", no_stretch, "blur with one constant mm-per-uv (for comparison)");
     app.add_flag("--no-specular", no_specular, "leave out the specular layer");
     app.add_option("--exposure", exposure, "exposure multiplier before tone mapping")->check(cli::PositiveFinite)->capture_default_str();
@@ -67,6 +71,9 @@ int main(int argc, char** argv) {
                                      std::to_string(irradiance_size));
         options.irradiance_size = irradiance_size;
         options.stretch_correction = !no_stretch;
+        options.transmission = transmission == "on"    ? render::Transmission::On
+                               : transmission == "off" ? render::Transmission::Off
+                                                       : render::Transmission::Auto;
         options.specular = !no_specular;
         options.exposure = exposure;
         options.floor_pass = floor;

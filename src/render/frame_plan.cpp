@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -194,6 +195,7 @@ const char* pass_kind_name(PassKind kind) {
         case PassKind::Shadow: return "shadow";
         case PassKind::Stretch: return "stretch";
         case PassKind::StretchDilate: return "stretch-dilate";
+        case PassKind::Transmission: return "transmission";
         case PassKind::Irradiance: return "irradiance";
         case PassKind::BlurU: return "blur-u";
         case PassKind::BlurV: return "blur-v";
@@ -211,6 +213,40 @@ std::string irradiance_name(const Object& o) { return "irradiance[" + o.name + "
 std::string level_name(const Object& o, int level) { return "level[" + o.name + "][" + std::to_string(level) + "]"; }
 std::string blur_temp_name(const Object& o, int level) { return "blur-temp[" + o.name + "][" + std::to_string(level) + "]"; }
 std::string exitance_name(const Object& o) { return "exitance[" + o.name + "]"; }
+std::string transmitted_name(const Object& o) { return "transmitted[" + o.name + "]"; }
+
+sss::Rgb transmission_share(const Scene& scene, const ObjectStats& st, int oi, int li) {
+    sss::Rgb share{0, 0, 0};
+    const Object& obj = scene.objects[oi];
+    const auto& profile = obj.material.profile;
+    if (!profile || !profile->transmittance || !st.thickness.caster) return share;
+    const sss::TransmittanceTable& table = *profile->transmittance;
+    const double reach = table.reach_mm();
+    const sss::Rgb R = profile->weight_sum();
+    const Light& light = scene.lights[li];
+    const Camera& cam = scene.camera;
+    const double eps = 1e-4 * std::max(double(st.radius), 1e-6), none = std::numeric_limits<double>::infinity();
+    sss::Rgb transmitted{0, 0, 0}, reflected{0, 0, 0};
+    for (const ThicknessSample& v : st.thickness.samples) {
+        const glm::dvec3 P(v.position), N(v.normal);
+        const glm::dvec3 V = cam.orthographic ? glm::normalize(glm::dvec3(cam.position - cam.target))
+                                              : glm::normalize(glm::dvec3(cam.position) - P);
+        if (glm::dot(N, V) <= 0) continue;
+        const bool directional = light.type == LightType::Directional;
+        const glm::dvec3 L = directional ? -glm::normalize(glm::dvec3(light.direction)) : glm::normalize(glm::dvec3(light.position) - P);
+        const double cos_f = glm::dot(N, L);
+        for (int c = 0; c < 3; ++c) reflected[c] += v.area_mm2 * std::max(cos_f, 0.0) * R[c];
+        if (!(cos_f < 0) || !(v.thickness_mm < reach)) continue;
+        const double eye = cam.orthographic ? none : glm::length(glm::dvec3(cam.position) - P);
+        if (st.thickness.caster->hit(P, V, eps, eye) < none) continue;  // the camera does not see it
+        const glm::dvec3 Q = P - N * (double(v.thickness_mm) * obj.world_units_per_mm);  // entry point
+        const double to_light = directional ? none : glm::length(glm::dvec3(light.position) - Q);
+        if (st.thickness.caster->hit(Q, L, eps, to_light) < none) continue;  // the light does not reach it
+        for (int c = 0; c < 3; ++c) transmitted[c] += v.area_mm2 * -cos_f * table.evaluate(c, v.thickness_mm);
+    }
+    for (int c = 0; c < 3; ++c) share[c] = reflected[c] > 0 ? transmitted[c] / reflected[c] : 0.0;
+    return share;
+}
 
 FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& stats, const RenderOptions& options,
                           const PlanState& state) {
@@ -421,6 +457,60 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                                std::to_string(ceil_pow2(N * op.texel_mm / sigma_min)) + "^2)");
         }
 
+        // Transmission through thin parts (issue 10): light entering the far face of a part thinner
+        // than the distance at which the profile's transmittance falls below `cutoff` (0.1 %) of its
+        // reflectance leaves on the near face. It runs when (a) the profile has a transmittance
+        // table (a medium in its source), (b) the mesh has a part that thin (inward-normal
+        // thickness, measured once), and (c) a shadowed light (the thickness comes from its depth
+        // map) reaches the far face of a thin part the camera sees, adding at least `cutoff` of the
+        // reflected exitance (transmission_share). Forced on/off by the options.
+        {
+            const std::string name = "transmission" + tag;
+            std::string skip;
+            const auto& table = profile->transmittance;
+            const double thinnest = st.thickness.min_thickness_mm;
+            if (options.transmission == Transmission::Off) {
+                skip = "switched off by the options";
+            } else if (!table || !(table->reach_mm() > 0)) {
+                skip = "profile has no transmittance table (its source names no medium)";
+            } else if (plan.shadowed_lights.empty()) {
+                skip = "no light casts shadows: the thickness along a light comes from its shadow map";
+            } else if (options.transmission == Transmission::Auto && !(thinnest < table->reach_mm())) {
+                skip = "no part thinner than " + fmt(table->reach_mm()) + " mm, where the transmittance falls below " +
+                       fmt(100 * table->cutoff) + " % of the reflectance (thinnest: " +
+                       (std::isfinite(thinnest) ? fmt(thinnest) + " mm" : std::string("none measured, open mesh")) + ")";
+            } else {
+                std::string shares;
+                for (int l : plan.shadowed_lights) {
+                    const sss::Rgb sh = transmission_share(scene, st, oi, l);
+                    const double worst = std::max({sh[0], sh[1], sh[2]});
+                    shares += (shares.empty() ? "" : "; ") + std::string("light ") + std::to_string(l) + " adds " +
+                              rgb_str(sh) + " of the reflected exitance";
+                    if (options.transmission == Transmission::On || worst >= table->cutoff) op.transmission_lights.push_back(l);
+                }
+                const std::string facts = "thinnest part " + fmt(thinnest) + " mm < " + fmt(table->reach_mm()) +
+                                          " mm reach; " + shares;
+                if (op.transmission_lights.empty())
+                    skip = "no shadowed light reaches the far side of a thin part the camera sees with at least " +
+                           fmt(100 * table->cutoff) + " % of the reflected exitance (" + facts + ")";
+                else
+                    op.notes.push_back("transmission: " + facts);
+                if (!op.transmission_lights.empty()) {
+                    PlannedPass t{PassKind::Transmission, name};
+                    t.object = oi;
+                    t.width = t.height = N;
+                    t.reads = shadow_reads;
+                    t.writes = {transmitted_name(obj)};
+                    t.why = (options.transmission == Transmission::On ? "forced on by the options; " : std::string()) +
+                            "light through thin parts from the shadow maps' depth and the profile's transmittance table (" +
+                            facts + ")";
+                    plan.passes.insert(plan.passes.begin() + first_blur_pass, t);
+                }
+            }
+            if (!skip.empty()) plan.left_out.push_back({name, skip});
+        }
+        const size_t irradiance_at = first_blur_pass + (op.transmission() ? 1 : 0);
+
         // The irradiance texture only feeds the chain: without a blurred level it is not needed.
         if (op.levels.empty() && !op.uses_texture_weight()) {
             plan.left_out.push_back({"irradiance" + tag, "no Gaussian is wider than a texel: all diffuse light is "
@@ -430,15 +520,17 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             irr.object = oi;
             irr.width = irr.height = N;
             irr.reads = shadow_reads;
+            if (op.transmission()) irr.reads.push_back(transmitted_name(obj));
             irr.writes = {irradiance_name(obj)};
             irr.why = op.size_why;
-            plan.passes.insert(plan.passes.begin() + first_blur_pass, irr);
+            plan.passes.insert(plan.passes.begin() + irradiance_at, irr);
         }
         if (options.exitance_pass) {
             PlannedPass e{PassKind::Exitance, "exitance" + tag};
             e.object = oi;
             e.width = e.height = N;
             e.reads = shadow_reads;
+            if (op.transmission()) e.reads.push_back(transmitted_name(obj));
             for (int l = 0; l < int(op.levels.size()); ++l) e.reads.push_back(level_name(obj, l));
             if (op.uses_texture_weight()) e.reads.push_back(irradiance_name(obj));
             e.writes = {exitance_name(obj)};
@@ -458,6 +550,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         const Object& obj = scene.objects[op.object];
         for (int l = 0; l < int(op.levels.size()); ++l) fin.reads.push_back(level_name(obj, l));
         if (op.uses_texture_weight()) fin.reads.push_back(irradiance_name(obj));
+        if (op.transmission()) fin.reads.push_back(transmitted_name(obj));
     }
     fin.writes = {"hdr", "depth"};
     fin.why = options.specular ? "diffuse + specular into linear HDR" : "diffuse only (specular layer off)";
@@ -534,6 +627,7 @@ nlohmann::json FramePlan::to_json() const {
                                 {"irradiance_size", op.irradiance_size}, {"texel_mm", op.texel_mm},
                                 {"pixel_mm", op.pixel_mm}, {"unblurred_weight", op.unblurred_weight},
                                 {"texture_weight", op.texture_weight},
+                                {"transmission_lights", op.transmission_lights},
                                 {"expected_edge_error", op.edge_error}});
     j["left_out"] = nlohmann::json::array();
     for (const auto& l : left_out) j["left_out"].push_back({{"name", l.name}, {"why", l.why}});

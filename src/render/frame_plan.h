@@ -21,6 +21,9 @@ namespace render {
 using namespace scene;
 
 enum class Method { TextureSpace, Off };
+// Transmission through thin parts (issue 10): the plan's rule (Auto), or forced on / off (tests,
+// benchmarks: On still needs a transmittance table and a shadowed light).
+enum class Transmission { Auto, On, Off };
 
 struct RenderOptions {
     uint32_t width = 1280, height = 720;
@@ -31,6 +34,7 @@ struct RenderOptions {
     float exposure = 1.0f;
     bool floor_pass = false;         // benchmark: add a plain texelFetch copy of the irradiance
     bool exitance_pass = false;      // tests, --dump-passes: diffuse exitance M(x) in texture space
+    Transmission transmission = Transmission::Auto;
     // Largest bilinear-lookup error a reduced-resolution level may add, as a fraction of the
     // channel's total reflectance (see make_frame_plan).
     double level_error_budget = 0.005;
@@ -39,7 +43,7 @@ struct RenderOptions {
     double edge_error_budget = 0.03;
 };
 
-enum class PassKind { Shadow, Stretch, StretchDilate, Irradiance, BlurU, BlurV, Exitance, Final, Tonemap, FloorCopy };
+enum class PassKind { Shadow, Stretch, StretchDilate, Transmission, Irradiance, BlurU, BlurV, Exitance, Final, Tonemap, FloorCopy };
 const char* pass_kind_name(PassKind kind);
 
 // Powers of two from a real size in texels: the nearest in log2, and the smallest >= x. 1 for
@@ -90,6 +94,10 @@ struct ObjectPlan {
     // Expected largest error at a hard shadow edge, per channel, as a fraction of the plateau:
     // the unblurred Gaussians' share (expected_edge_error).
     sss::Rgb edge_error{0, 0, 0};
+    // Transmission through thin parts: the pass transmission[o] runs (light through the far face,
+    // from the shadow maps' depth and the profile's transmittance table) for these lights.
+    std::vector<int> transmission_lights;
+    bool transmission() const { return !transmission_lights.empty(); }
     std::vector<std::string> notes;
 };
 
@@ -136,5 +144,14 @@ std::string irradiance_name(const Object& o);
 std::string level_name(const Object& o, int level);
 std::string blur_temp_name(const Object& o, int level);
 std::string exitance_name(const Object& o);
+std::string transmitted_name(const Object& o);
+
+// Share of the reflected exitance that light `light` adds by transmission through the object's
+// thin parts the camera sees, per channel (the plan's transmission rule, see make_frame_plan):
+//   sum_v A_v cos_b,v T_c(t_v) / sum_v A_v max(N_v.L, 0) R_c
+// over vertices v facing the camera; the numerator only over thin ones (t_v < the table's reach)
+// whose far face is reached by the light (cos_b = -N.L > 0, the ray from the entry point P - t N
+// towards the light leaves the mesh) and which the camera sees (the ray towards the eye leaves it).
+sss::Rgb transmission_share(const Scene& scene, const ObjectStats& stats, int object, int light);
 
 }  // namespace render

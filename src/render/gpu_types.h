@@ -9,6 +9,7 @@ constexpr int kMaxLights = 4;   // MAX_LIGHTS
 constexpr int kMaxLevels = 8;   // MAX_LEVELS
 constexpr int kExitBins = 16;   // EXIT_BINS: exit-radiance table entries at mu_o = (j + 1/2)/16
 constexpr int kMaxTaps = 31;    // MAX_TAPS
+constexpr int kTransmitEntries = 64;  // TRANSMIT_ENTRIES: transmittance table entries per channel
 
 struct alignas(16) LightData {
     glm::vec4 color;
@@ -16,6 +17,7 @@ struct alignas(16) LightData {
     glm::vec4 direction;
     glm::vec4 params;
     glm::mat4 shadow_matrix;
+    glm::mat4 shadow_inverse;  // light clip -> world (thickness from the depth map)
 };
 
 struct alignas(16) FrameBlock {
@@ -36,6 +38,9 @@ struct alignas(16) ObjectBlock {
     glm::vec4 unblurred_weight;
     glm::vec4 level_weight[kMaxLevels];
     glm::vec4 exit_factor[kExitBins];  // rgb: sss::exit_radiance_factor at the bin centres, 1/sr
+    glm::vec4 transmit_step;           // rgb: mm between table entries (0: none)
+    glm::vec4 transmit_lights;         // per light: 1 when its transmission is planned
+    glm::vec4 transmit_table[kTransmitEntries];  // rgb: T_c(j step_c) / R_c
 };
 
 struct TapBlock {

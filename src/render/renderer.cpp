@@ -23,8 +23,10 @@
 #include "shaders/shadow.vert.h"
 #include "shaders/stretch.frag.h"
 #include "shaders/tonemap.frag.h"
+#include "shaders/transmission.frag.h"
 
 static_assert(render::kExitBins == 16, "renderer.h sizes exit_factor_ with 16");
+static_assert(render::kTransmitEntries == 64, "renderer.h sizes TransmitTable with 64");
 
 namespace render {
 
@@ -155,7 +157,9 @@ Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
         {3, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},
         {4, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},
         {5, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, uint32_t(kMaxLights)},
+        {6, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, uint32_t(kMaxLights)},
         {7, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, uint32_t(kMaxLevels)},
+        {8, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},
     };
     p->mesh_set = gpu::make_descriptor_set_layout(ctx, mesh_bindings_desc);
     const gpu::DescriptorBinding post_bindings_desc[] = {
@@ -225,6 +229,20 @@ Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
         for (int j = 0; j < kExitBins; ++j)
             for (int c = 0; c < 3; ++c) table[j][c] = float(sss::exit_radiance_factor(exit_source, c, (j + 0.5) / kExitBins));
         exit_factor_.push_back(table);
+        // Transmittance table (fixed with the scene): the profile's T_c(d), resampled to the
+        // shader's kTransmitEntries on the same [0, thickness_max] grid, divided by R_c.
+        TransmitTable tt{};
+        if (o.material.profile && o.material.profile->transmittance) {
+            const sss::TransmittanceTable& t = *o.material.profile->transmittance;
+            const sss::Rgb R = o.material.profile->weight_sum();
+            for (int c = 0; c < 3; ++c) {
+                if (!(t.thickness_max_mm[c] > 0) || !(R[c] > 0)) continue;
+                tt.step[c] = float(t.thickness_max_mm[c] / (kTransmitEntries - 1));
+                for (int j = 0; j < kTransmitEntries; ++j)
+                    tt.table[j][c] = float(t.evaluate(c, t.thickness_max_mm[c] * j / (kTransmitEntries - 1)) / R[c]);
+            }
+        }
+        transmit_.push_back(tt);
     }
 }
 
@@ -374,6 +392,7 @@ void Renderer::update_uniforms(const FramePlan& plan) {
         if (slot >= 0) {
             auto [m, texel] = light_matrix(light, b, l);
             d.shadow_matrix = light_clip_[l] = m;
+            d.shadow_inverse = glm::inverse(m);
             d.params.y = texel;  // PCF tap spacing and the acne bias along L (shaders/common.glsl)
         }
     }
@@ -398,11 +417,14 @@ void Renderer::update_uniforms(const FramePlan& plan) {
         for (int j = 0; j < kExitBins; ++j) ob.exit_factor[j] = exit_factor_[oi][j];
         // The unblurred Gaussians' share read from the irradiance texture: one more camera level.
         if (op.uses_texture_weight()) ob.level_weight[op.levels.size()] = rgb4(op.texture_weight);
+        ob.transmit_step = transmit_[oi].step;
+        for (int l : op.transmission_lights) ob.transmit_lights[l] = 1.0f;
+        for (int j = 0; j < kTransmitEntries; ++j) ob.transmit_table[j] = transmit_[oi].table[j];
         objects_[oi]->uniforms.write(&ob, sizeof(ob));
     }
 }
 
-VkDescriptorSet Renderer::object_set(const FramePlan& plan, int oi, bool with_levels) {
+VkDescriptorSet Renderer::object_set(const FramePlan& plan, int oi, bool with_levels, bool with_transmitted) {
     auto& P = *pipelines_;
     VkDescriptorSet set = gpu::allocate_descriptor_set(ctx_, P.pool, P.mesh_set);
     const GpuObject& g = *objects_[oi];
@@ -415,6 +437,7 @@ VkDescriptorSet Renderer::object_set(const FramePlan& plan, int oi, bool with_le
         VkImageView v = s < int(plan.shadowed_lights.size()) ? image(shadow_map_name(s)).view() : P.depth_one->view();
         // Both passes filter over their footprint with bilinear compares (shadow_visibility).
         gpu::write_image(ctx_, set, 5, s, v, P.shadow_compare);
+        gpu::write_image(ctx_, set, 6, s, v, P.nearest_clamp);  // depth values: thickness along the light
     }
     const ObjectPlan& op = plan.objects[oi];
     const Object& obj = scene_.objects[oi];
@@ -425,6 +448,9 @@ VkDescriptorSet Renderer::object_set(const FramePlan& plan, int oi, bool with_le
                                                                 : image(irradiance_name(obj)).view();
         gpu::write_image(ctx_, set, 7, k, v, P.linear_border);
     }
+    gpu::write_image(ctx_, set, 8, 0,
+                     with_transmitted && op.transmission() ? image(transmitted_name(obj)).view() : P.black->view(),
+                     P.linear_border);
     return set;
 }
 
@@ -480,7 +506,7 @@ void Renderer::record(VkCommandBuffer cmd, const FramePlan& plan) {
 void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const PlannedPass& pass, uint32_t& tap_block) {
     auto& P = *pipelines_;
     const VkClearColorValue transparent{{0, 0, 0, 0}};
-    auto mesh_spec = [&](int oi, bool texture_space, int level_count, bool exitance = false) {
+    auto mesh_spec = [&](int oi, bool texture_space, int level_count, bool exitance = false, bool transmission = false) {
         const Material& m = scene_.objects[oi].material;
         gpu::SpecializationConstants sc;
         sc.set(0, m.albedo_texture ? 1 : 0);
@@ -497,6 +523,7 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
             const auto it = std::find(sl.begin(), sl.end(), l);
             sc.set(uint32_t(9 + l), it == sl.end() ? -1 : int(it - sl.begin()));
         }
+        sc.set(13, transmission ? 1 : 0);
         return sc;
     };
     auto spec_key = [](const gpu::SpecializationConstants& sc) {
@@ -571,18 +598,24 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
             break;
         }
         case PassKind::Stretch:
+        case PassKind::Transmission:
         case PassKind::Irradiance:
         case PassKind::Exitance: {
             const int oi = pass.object;
             gpu::Image& target = image(pass.writes[0]);
             const bool irr = pass.kind == PassKind::Irradiance, exitance = pass.kind == PassKind::Exitance;
             const ObjectPlan& op = plan.objects[oi];
-            auto sc = exitance ? mesh_spec(oi, true, op.camera_level_count(), true) : mesh_spec(oi, false, 0);
+            const bool adds_transmitted = (irr || exitance) && op.transmission();
+            auto sc = exitance ? mesh_spec(oi, true, op.camera_level_count(), true, adds_transmitted)
+                               : mesh_spec(oi, false, 0, false, adds_transmitted);
             VkPipeline pipe = pipeline_for(std::string(pass_kind_name(pass.kind)) + spec_key(sc), [&] {
-                auto fs = exitance ? spv(final_frag_spv) : irr ? spv(irradiance_frag_spv) : spv(stretch_frag_spv);
+                auto fs = exitance                                 ? spv(final_frag_spv)
+                          : irr                                    ? spv(irradiance_frag_spv)
+                          : pass.kind == PassKind::Transmission ? spv(transmission_frag_spv)
+                                                                   : spv(stretch_frag_spv);
                 return mesh_desc(spv(mesh_uv_vert_spv), fs, sc, kColorFormat, false);
             });
-            VkDescriptorSet set = object_set(plan, oi, exitance);
+            VkDescriptorSet set = object_set(plan, oi, exitance, adds_transmitted);
             begin_rendering(cmd, &target, nullptr, transparent);
             vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
             vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, P.mesh_layout, 0, 1, &set, 0, nullptr);
@@ -645,11 +678,11 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
             begin_rendering(cmd, &hdr, &depth, {{bg.r, bg.g, bg.b, 1.0f}});
             for (int oi = 0; oi < int(scene_.objects.size()); ++oi) {
                 const ObjectPlan& op = plan.objects[oi];
-                auto sc = mesh_spec(oi, op.texture_space, op.camera_level_count());
+                auto sc = mesh_spec(oi, op.texture_space, op.camera_level_count(), false, op.transmission());
                 VkPipeline pipe = pipeline_for("final" + spec_key(sc), [&] {
                     return mesh_desc(spv(mesh_camera_vert_spv), spv(final_frag_spv), sc, kColorFormat, true);
                 });
-                VkDescriptorSet set = object_set(plan, oi, true);
+                VkDescriptorSet set = object_set(plan, oi, true, op.transmission());
                 vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
                 vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, P.mesh_layout, 0, 1, &set, 0, nullptr);
                 draw_object(oi);

@@ -73,7 +73,7 @@ private:
     void update_uniforms(const FramePlan& plan);
     void record_pass(VkCommandBuffer cmd, const FramePlan& plan, const PlannedPass& pass, uint32_t& tap_block);
     VkPipeline pipeline_for(const std::string& key, const std::function<gpu::GraphicsPipelineDesc()>& make);
-    VkDescriptorSet object_set(const FramePlan& plan, int object, bool with_levels);
+    VkDescriptorSet object_set(const FramePlan& plan, int object, bool with_levels, bool with_transmitted);
     VkDescriptorSet post_set(VkImageView source, VkSampler source_sampler, VkImageView stretch, uint32_t tap_block);
 
     gpu::Context& ctx_;
@@ -84,6 +84,11 @@ private:
     std::vector<glm::mat4> light_clip_;        // world -> light clip, per light, set by update_uniforms
     std::vector<float> diffuse_fresnel_;       // F_dr(eta) per object: fixed with the scene
     std::vector<std::array<glm::vec4, 16>> exit_factor_;  // kExitBins (gpu_types.h)  // sss::exit_radiance_factor table per object
+    struct TransmitTable {  // per object, fixed with the scene (ObjectBlock's transmit_* fields)
+        glm::vec4 step{0.0f};
+        std::array<glm::vec4, 64> table{};  // kTransmitEntries (gpu_types.h)
+    };
+    std::vector<TransmitTable> transmit_;
     std::vector<std::unique_ptr<GpuObject>> objects_;
     std::map<std::string, gpu::Image> images_;
     std::unique_ptr<Pipelines> pipelines_;

@@ -57,6 +57,7 @@ std::vector<ObjectStats> compute_scene_stats(const Scene& scene) {
         }
         s.mm_per_uv_u = weighted_median(su);
         s.mm_per_uv_v = weighted_median(sv);
+        s.thickness = measure_thickness(obj);
         s.center = 0.5f * (lo + hi);
         s.radius = 0.5f * glm::length(hi - lo);
         out.push_back(s);

@@ -7,6 +7,7 @@
 
 #include <glm/glm.hpp>
 
+#include "scene/mesh_thickness.h"
 #include "scene/scene.h"
 
 namespace scene {
@@ -17,6 +18,7 @@ struct ObjectStats {
     double surface_area_mm2 = 0;
     glm::vec3 center{0.0f};                   // world bounding sphere
     float radius = 0.0f;
+    MeshThickness thickness;                  // along inward normals, and a ray caster (transmission)
 };
 std::vector<ObjectStats> compute_scene_stats(const Scene& scene);
 

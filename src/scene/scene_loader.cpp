@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sss/input_file.h"
+#include "sss/model.h"
 
 #include "scene/embedded_assets.h"
 #include "scene/limits.h"
@@ -312,14 +313,22 @@ private:
     sss::DiffusionProfile profile(const Field& f, std::string& origin_out) const {
         const Resolved r = resolve(f);
         try {
+            sss::DiffusionProfile p;
             if (r.embedded) {
                 const auto text = find_embedded_asset(r.file.generic_string());
                 if (!text) f.fail("no embedded asset \"" + r.file.generic_string() + "\"");
                 origin_out = std::string(kEmbeddedPrefix) + r.file.generic_string();
-                return sss::parse_profile_json(*text, origin_out);
+                p = sss::parse_profile_json(*text, origin_out);
+            } else {
+                origin_out = existing_file(f).string();
+                p = sss::load_profile(origin_out);
             }
-            origin_out = existing_file(f).string();
-            return sss::load_profile(origin_out);
+            // Older files carry no transmittance table: made here from the medium in `source`
+            // (microseconds: closed-form multipole totals), none without a medium.
+            if (!p.transmittance)
+                if (const auto medium = sss::profile_medium(p, sss::ModelKind::Multipole, origin_out))
+                    p.transmittance = sss::make_transmittance_table(*medium, p.weight_sum());
+            return p;
         } catch (const sss::Error& e) {
             f.fail(e.what());
         } catch (const json::exception& e) {  // sss lets nlohmann's out_of_range (1e999) through

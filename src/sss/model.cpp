@@ -195,6 +195,113 @@ std::vector<Rgb> evaluate_model_transmittance(const MaterialSpec& m, const std::
     return out;
 }
 
+std::optional<MaterialSpec> profile_medium(const DiffusionProfile& profile, ModelKind homogeneous_model,
+                                           const std::string& where) {
+    const nlohmann::json& src = profile.source;
+    auto rgb_field = [&](const char* key) {
+        if (!src[key].is_array() || src[key].size() != 3)
+            throw Error(where + ": source." + key + ": expected [r, g, b] in 1/mm");
+        Rgb v{};
+        for (int c = 0; c < 3; ++c) {
+            if (!src[key][c].is_number()) throw Error(where + ": source." + key + ": expected numbers");
+            v[c] = src[key][c].get<double>();
+        }
+        return v;
+    };
+    MaterialSpec m;
+    m.eta = profile.eta;
+    if (!src.is_object()) return std::nullopt;
+    if (src.contains("layers")) {
+        const nlohmann::json layers = src["layers"].is_object() ? src["layers"] : nlohmann::json{{"layers", src["layers"]}};
+        m.stack = parse_layer_file_text(layers.dump(), where + ": source.layers");
+        m.model = ModelKind::Layered;
+        m.eta = m.stack.layers.front().eta;
+    } else if (src.contains("sigma_a") && src.contains("sigma_s_prime")) {
+        m.sigma_a = rgb_field("sigma_a");
+        m.sigma_s_prime = rgb_field("sigma_s_prime");
+        if (src.contains("eta") && src["eta"].is_number()) m.eta = src["eta"].get<double>();
+        m.model = homogeneous_model;
+    } else {
+        return std::nullopt;
+    }
+    m.validate();
+    return m;
+}
+
+Rgb slab_diffuse_transmittance(const MaterialSpec& m, double d) {
+    Rgb t{0, 0, 0};
+    if (!(d > 0) || !(d < kInfinity)) return t;
+    if (m.model == ModelKind::Layered) {
+        LayerStack cut;
+        cut.origin = m.stack.origin;
+        double depth = 0;
+        for (const Layer& L : m.stack.layers) {
+            Layer l = L;
+            l.thickness_mm = std::min(L.thickness_mm, d - depth);
+            cut.layers.push_back(l);
+            depth += l.thickness_mm;
+            if (depth >= d) break;
+        }
+        const Rgb total = stack_total_T(cut), ballistic = stack_ballistic_T(cut);
+        for (int c = 0; c < 3; ++c) t[c] = std::max(0.0, total[c] - ballistic[c]);
+        return t;
+    }
+    for (int c = 0; c < 3; ++c) {
+        const Slab s(m.sigma_s_prime[c], m.sigma_a[c], d, m.eta, m.eta);
+        t[c] = std::max(0.0, s.total_T() - s.ballistic_T);  // T_hat(0) includes the ballistic delta
+    }
+    return t;
+}
+
+TransmittanceTable make_transmittance_table(const MaterialSpec& m, const Rgb& R, int entries, double cutoff) {
+    if (entries < 2 || entries > 256) throw Error("transmittance: entries must be within 2..256");
+    TransmittanceTable table;
+    table.cutoff = cutoff;
+    // Diffusion transmittance decays like e^{-sigma_tr d} for d >> 1/sigma_t' (a single maximum near
+    // a transport mean free path): from the largest d of a doubling search at which T >= cutoff R,
+    // bisect towards the first thickness beyond it where T < cutoff R.
+    for (int c = 0; c < 3; ++c) {
+        auto above = [&](double d) { return slab_diffuse_transmittance(m, d)[c] >= cutoff * R[c]; };
+        double lo = 0, hi = 0;
+        for (double d = 1e-3; d <= 1e4; d *= 2)
+            if (above(d)) lo = d;
+            else if (lo > 0) { hi = d; break; }
+        if (lo > 0 && hi == 0) hi = lo = 1e4;  // still above at 10 m: clamp
+        while (lo > 0 && hi - lo > 1e-4 * hi) {
+            const double mid = 0.5 * (lo + hi);
+            (above(mid) ? lo : hi) = mid;
+        }
+        table.thickness_max_mm[c] = lo;
+    }
+    for (int c = 0; c < 3; ++c) table.values[c].assign(size_t(entries), 0.0);
+    for (int c = 0; c < 3; ++c)
+        for (int j = 0; j < entries && table.thickness_max_mm[c] > 0; ++j)
+            table.values[c][size_t(j)] = slab_diffuse_transmittance(m, table.thickness_max_mm[c] * j / (entries - 1))[c];
+    table.model = {{"model", m.model == ModelKind::Layered ? "multipole-layers (layer stack cut at d)" : "multipole slab"},
+                   {"eta", m.eta},
+                   {"part", "diffuse (uncollided beam excluded)"},
+                   {"citation", "Donner, Jensen, 'Light Diffusion in Multi-Layered Translucent Materials', SIGGRAPH 2005"}};
+    table.fit_error = transmittance_table_error(table, m);
+    return table;
+}
+
+Rgb transmittance_table_error(const TransmittanceTable& table, const MaterialSpec& m) {
+    Rgb worst{0, 0, 0};
+    for (int c = 0; c < 3; ++c) {
+        const size_t n = table.values[c].size();
+        const double dmax = table.thickness_max_mm[c];
+        if (n < 2 || !(dmax > 0)) continue;
+        for (size_t j = 0; j + 1 < n; ++j)
+            for (double f : {0.25, 0.5, 0.75}) {
+                const double d = dmax * (double(j) + f) / double(n - 1);
+                const double exact = slab_diffuse_transmittance(m, d)[c];
+                if (exact <= 0) continue;
+                worst[c] = std::max(worst[c], std::abs(table.evaluate(c, d) - exact) / exact);
+            }
+    }
+    return worst;
+}
+
 std::array<McResult, 3> run_material_mc(const MaterialSpec& m) {
     std::array<McOptions, 3> opts;
     double r_min = kInfinity, r_max = 0;

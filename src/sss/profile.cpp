@@ -53,6 +53,20 @@ Rgb DiffusionProfile::evaluate(double r_mm) const {
     return s;
 }
 
+double TransmittanceTable::evaluate(int c, double d) const {
+    const std::vector<double>& v = values[size_t(c)];
+    const double dmax = thickness_max_mm[size_t(c)];
+    if (v.size() < 2 || !(dmax > 0) || !(d >= 0) || d > dmax) return 0.0;
+    const double t = d / dmax * double(v.size() - 1);
+    const size_t i = std::min(size_t(t), v.size() - 2);
+    const double f = t - double(i);
+    return v[i] + (v[i + 1] - v[i]) * f;
+}
+
+double TransmittanceTable::reach_mm() const {
+    return std::max({thickness_max_mm[0], thickness_max_mm[1], thickness_max_mm[2]});
+}
+
 DiffusionProfile exit_source(const std::optional<DiffusionProfile>& profile, double material_eta) {
     if (profile && profile->has_exit_table()) return *profile;
     DiffusionProfile p;
@@ -139,6 +153,35 @@ DiffusionProfile parse_profile_json(std::string_view text, std::string_view orig
                 fail(origin, field, "cosine-weighted integral is " + std::to_string(integral) + ", expected 1 (L/M in 1/sr)");
         }
     }
+    if (j.contains("transmittance")) {
+        const auto& t = j["transmittance"];
+        const std::string field = "transmittance";
+        if (!t.is_object() || !t.contains("thickness_max_mm") || !t.contains("per_channel") ||
+            !t["per_channel"].is_array() || t["per_channel"].size() != 3)
+            fail(origin, field, "expected {\"thickness_max_mm\": [r, g, b], \"per_channel\": [[r...], [g...], [b...]]}");
+        TransmittanceTable table;
+        table.thickness_max_mm = rgb_of(t["thickness_max_mm"], origin, field + ".thickness_max_mm");
+        for (double d : table.thickness_max_mm)
+            if (d < 0.0) fail(origin, field + ".thickness_max_mm", "must be non-negative");
+        for (int c = 0; c < 3; ++c) {
+            const auto& row = t["per_channel"][c];
+            const std::string rf = field + ".per_channel[" + std::to_string(c) + "]";
+            if (!row.is_array() || row.size() < 2 || row.size() > 256 || row.size() != t["per_channel"][0].size())
+                fail(origin, rf, "expected 2..256 numbers, the same count in every channel");
+            for (size_t i = 0; i < row.size(); ++i) {
+                const double v = finite_number(row[i], origin, rf + "[" + std::to_string(i) + "]");
+                if (v < 0.0 || v > 1.0) fail(origin, rf, "must be within [0, 1] (a transmittance)");
+                table.values[size_t(c)].push_back(v);
+            }
+        }
+        if (t.contains("cutoff")) {
+            table.cutoff = finite_number(t["cutoff"], origin, field + ".cutoff");
+            if (table.cutoff <= 0.0 || table.cutoff >= 1.0) fail(origin, field + ".cutoff", "must be within (0, 1)");
+        }
+        if (t.contains("fit_error")) table.fit_error = rgb_of(t["fit_error"], origin, field + ".fit_error");
+        if (t.contains("model")) table.model = t["model"];
+        p.transmittance = std::move(table);
+    }
     return p;
 }
 
@@ -161,6 +204,17 @@ std::string profile_to_json(const DiffusionProfile& p) {
         j["exit_radiance_factor"] = {
             {"per_sr", {p.exit_table[0], p.exit_table[1], p.exit_table[2]}},
             {"cos_theta_o", "bin centres (j + 1/2)/N of the outside exit cosine; L/M in 1/sr, linear between centres"}};
+    if (p.transmittance) {
+        const TransmittanceTable& t = *p.transmittance;
+        j["transmittance"] = {
+            {"thickness_max_mm", t.thickness_max_mm},
+            {"per_channel", {t.values[0], t.values[1], t.values[2]}},
+            {"cutoff", t.cutoff},
+            {"model", t.model},
+            {"grid", "per channel d_j = j thickness_max_mm / (N - 1) mm; diffuse slab transmittance per unit flux entering "
+                     "the back face at normal incidence, linear between entries, 0 beyond thickness_max_mm"}};
+        if (t.fit_error) j["transmittance"]["fit_error"] = *t.fit_error;
+    }
     return j.dump(2) + "\n";
 }
 

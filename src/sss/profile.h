@@ -32,6 +32,24 @@ struct GaussianTerm {
     Rgb weights{0.0, 0.0, 0.0};
 };
 
+// Diffuse transmittance through a slab of the profile's medium, lit from behind at normal
+// incidence, per unit flux entering the back face (JSON "transmittance", optional; issue 10).
+// Per channel c a uniform grid d_j = j thickness_max_mm[c] / (N - 1), j = 0..N-1, of the
+// multipole's (or layered slab's) total diffuse transmittance T_c(d_j) [DJ05], the uncollided
+// (ballistic) beam excluded; beyond thickness_max_mm[c] it is below `cutoff` of the channel's total
+// reflectance and is taken as 0. Made by sss::make_transmittance_table (src/sss/model.h).
+struct TransmittanceTable {
+    Rgb thickness_max_mm{0, 0, 0};
+    std::array<std::vector<double>, 3> values;  // N >= 2 entries per channel, the same N in each
+    double cutoff = 1e-3;                       // of the total reflectance
+    std::optional<Rgb> fit_error;               // worst relative error of the linear lookup (model.h)
+    nlohmann::json model = nlohmann::json::object();  // provenance: medium and model
+    // T_c(d) by linear interpolation on the grid; 0 beyond thickness_max_mm[c] (and for d < 0).
+    double evaluate(int channel, double d_mm) const;
+    // Largest thickness with a non-zero entry over the three channels (0: none).
+    double reach_mm() const;
+};
+
 struct DiffusionProfile {
     double eta = 1.4;                          // relative index of refraction of the medium
     std::vector<GaussianTerm> gaussians;       // sorted by increasing variance
@@ -43,6 +61,9 @@ struct DiffusionProfile {
     // (Monte Carlo exit-direction bins, normal incidence). Empty: the diffusion formula (below).
     std::array<std::vector<double>, 3> exit_table;
     bool has_exit_table() const { return !exit_table[0].empty(); }
+    // Optional slab transmittance table (above). Older files have none; the renderer then makes it
+    // at load time from the medium in `source` when there is one (scene loader).
+    std::optional<TransmittanceTable> transmittance;
 
     // Total diffuse reflectance of the Gaussian sum itself: sum_k w_k,c.
     Rgb weight_sum() const;

@@ -227,7 +227,29 @@ DiffusionProfile to_profile(const FitResult& f, const RadialSamples& s, double e
     p.fit_error = f.error;
     p.source = source;
     p.exit_table = s.exit_table;
+    // Slab transmittance of the fitted medium (thin parts lit from behind), when it has one.
+    if (const auto medium = profile_medium(p, ModelKind::Multipole, "fit"))
+        p.transmittance = make_transmittance_table(*medium, p.weight_sum());
     return p;
+}
+
+// The transmission table's figures against the multipole (sss-fit report, sss-fit transmittance).
+void print_transmittance(const TransmittanceTable& t, const MaterialSpec& medium, const Rgb& R) {
+    const Rgb err = transmittance_table_error(t, medium);
+    std::cout << "Transmission table (" << t.model.value("model", std::string("?")) << ", diffuse part, per unit flux entering the back face; "
+              << t.values[0].size() << " entries per channel up to where T < " << t.cutoff * 100 << " % of R):\n"
+              << std::setprecision(4) << " reach (mm)        " << t.thickness_max_mm[0] << "  " << t.thickness_max_mm[1] << "  " << t.thickness_max_mm[2]
+              << "\n fit error (max relative, linear lookup vs multipole)  " << std::scientific << std::setprecision(2) << err[0] << "  " << err[1]
+              << "  " << err[2] << std::defaultfloat << "\n d_mm   T_r        T_g        T_b        T_r/R_r    T_g/R_g    T_b/R_b   (multipole; table)\n";
+    for (double d : {0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0}) {
+        const Rgb exact = slab_diffuse_transmittance(medium, d);
+        std::cout << " " << std::setw(5) << d << std::scientific << std::setprecision(3);
+        for (int c = 0; c < 3; ++c) std::cout << "  " << exact[c];
+        for (int c = 0; c < 3; ++c) std::cout << "  " << (R[c] > 0 ? exact[c] / R[c] : 0.0);
+        std::cout << "  ;";
+        for (int c = 0; c < 3; ++c) std::cout << " " << t.evaluate(c, d);
+        std::cout << std::defaultfloat << "\n";
+    }
 }
 
 int cmd_list() {
@@ -313,10 +335,30 @@ int main(int argc, char** argv) {
 
     auto* lst = app.add_subcommand("list", "list the media");
 
+    // ---- transmittance
+    auto* trn = app.add_subcommand("transmittance", "add the slab transmittance table of a profile's medium (its source) to the profile");
+    std::string trn_in, trn_out;
+    int trn_entries = 64;
+    trn->add_option("--profile", trn_in, "sss-profile/1 JSON with a medium in its source")->required();
+    trn->add_option("--out", trn_out, "output profile (default: print the table only)");
+    trn->add_option("--entries", trn_entries, "entries per channel (2..256, default 64)");
+
     if (const auto rc = cli::parse(app, argc, argv, "sss-fit")) return *rc;
 
     try {
         if (lst->parsed()) return cmd_list();
+        if (trn->parsed()) {
+            DiffusionProfile p = load_profile(trn_in);
+            const auto medium = profile_medium(p, ModelKind::Multipole, trn_in);
+            if (!medium) throw Error(trn_in + ": source: names no medium (sigma_a, sigma_s_prime or layers)");
+            p.transmittance = make_transmittance_table(*medium, p.weight_sum(), trn_entries);
+            print_transmittance(*p.transmittance, *medium, p.weight_sum());
+            if (!trn_out.empty()) {
+                save_profile(p, trn_out);
+                std::cout << "wrote " << trn_out << "\n";
+            }
+            return 0;
+        }
 
         if (fit->parsed()) {
             if (optK->count() == 0 && optT->count() == 0) throw Error("gaussians: give --gaussians K or --tolerance E");
@@ -636,6 +678,14 @@ int main(int argc, char** argv) {
                 std::cout << "\nModels against Monte Carlo (relRd: total R relative to MC; e: density error; E: energy error)\n"
                           << " model              Rd_r     Rd_g     Rd_b     relRd_r  relRd_g  relRd_b  e_r      e_g      e_b      E_r      E_g      E_b\n";
                 for (const auto& l : model_lines) std::cout << l << "\n";
+            }
+            if (m.model != ModelKind::Gaussians) {
+                MaterialSpec medium = m;
+                if (medium.stack.layers.empty()) medium.model = ModelKind::Multipole;
+                else medium.model = ModelKind::Layered;
+                medium.thickness_mm = kInfinity;
+                std::cout << "\n";
+                print_transmittance(make_transmittance_table(medium, s.total_reflectance), medium, s.total_reflectance);
             }
             std::cout << "\nCSV\n" << csv.str() << mcsv.str();
             if (!rep_csv.empty()) {
