@@ -13,3 +13,6 @@ $B fit --preset skin3 --model mc --samples 1000000 --seed 13 --gaussians 6 --out
 $B fit --material marble --eta 1.5 --model mc --samples 400000 --seed 14 --gaussians 6 --out $P/marble.json
 $B fit --material wholemilk --model mc --samples 400000 --seed 15 --gaussians 6 --out $P/wholemilk.json
 $B fit --material ketchup --model mc --samples 1000000 --seed 16 --gaussians 6 --out $P/ketchup.json
+# The hand-typed GPU Gems 3 profile has no medium; the others get their transmittance table from
+# `fit` itself. Files kept from before the table existed can be given one without refitting:
+#   $B transmittance --profile $P/NAME.json --out $P/NAME.json

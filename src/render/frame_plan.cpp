@@ -235,7 +235,7 @@ sss::Rgb transmission_share(const Scene& scene, const ObjectStats& st, int oi, i
         const bool directional = light.type == LightType::Directional;
         const glm::dvec3 L = directional ? -glm::normalize(glm::dvec3(light.direction)) : glm::normalize(glm::dvec3(light.position) - P);
         const double cos_f = glm::dot(N, L);
-        for (int c = 0; c < 3; ++c) reflected[c] += v.area_mm2 * std::max(cos_f, 0.0) * R[c];
+        for (int c = 0; c < 3; ++c) reflected[c] += v.area_mm2 * R[c];
         if (!(cos_f < 0) || !(v.thickness_mm < reach)) continue;
         const double eye = cam.orthographic ? none : glm::length(glm::dvec3(cam.position) - P);
         if (st.thickness.caster->hit(P, V, eps, eye) < none) continue;  // the camera does not see it
@@ -462,8 +462,9 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         // reflectance leaves on the near face. It runs when (a) the profile has a transmittance
         // table (a medium in its source), (b) the mesh has a part that thin (inward-normal
         // thickness, measured once), and (c) a shadowed light (the thickness comes from its depth
-        // map) reaches the far face of a thin part the camera sees, adding at least `cutoff` of the
-        // reflected exitance (transmission_share). Forced on/off by the options.
+        // map) reaches the far face of a thin part the camera sees, adding at least `cutoff` of what
+        // the camera-facing surface reflects lit at normal incidence (transmission_share).
+        // Forced on/off by the options.
         {
             const std::string name = "transmission" + tag;
             std::string skip;
@@ -485,14 +486,14 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                     const sss::Rgb sh = transmission_share(scene, st, oi, l);
                     const double worst = std::max({sh[0], sh[1], sh[2]});
                     shares += (shares.empty() ? "" : "; ") + std::string("light ") + std::to_string(l) + " adds " +
-                              rgb_str(sh) + " of the reflected exitance";
+                              rgb_str(sh) + " of the camera-facing reflectance";
                     if (options.transmission == Transmission::On || worst >= table->cutoff) op.transmission_lights.push_back(l);
                 }
                 const std::string facts = "thinnest part " + fmt(thinnest) + " mm < " + fmt(table->reach_mm()) +
                                           " mm reach; " + shares;
                 if (op.transmission_lights.empty())
                     skip = "no shadowed light reaches the far side of a thin part the camera sees with at least " +
-                           fmt(100 * table->cutoff) + " % of the reflected exitance (" + facts + ")";
+                           fmt(100 * table->cutoff) + " % of the camera-facing reflectance (" + facts + ")";
                 else
                     op.notes.push_back("transmission: " + facts);
                 if (!op.transmission_lights.empty()) {

@@ -146,9 +146,10 @@ std::string blur_temp_name(const Object& o, int level);
 std::string exitance_name(const Object& o);
 std::string transmitted_name(const Object& o);
 
-// Share of the reflected exitance that light `light` adds by transmission through the object's
-// thin parts the camera sees, per channel (the plan's transmission rule, see make_frame_plan):
-//   sum_v A_v cos_b,v T_c(t_v) / sum_v A_v max(N_v.L, 0) R_c
+// Exitance that light `light` adds by transmission through the object's thin parts the camera
+// sees, per channel, as a share of what the camera-facing surface would reflect lit at normal
+// incidence by the same light (the plan's transmission rule, see make_frame_plan):
+//   sum_v A_v cos_b,v T_c(t_v) / sum_v A_v R_c
 // over vertices v facing the camera; the numerator only over thin ones (t_v < the table's reach)
 // whose far face is reached by the light (cos_b = -N.L > 0, the ray from the entry point P - t N
 // towards the light leaves the mesh) and which the camera sees (the ray towards the eye leaves it).
