@@ -385,11 +385,6 @@ Rgb stack_ballistic_R(const LayerStack& s) {
     for (int c = 0; c < 3; ++c) out[c] = StackSolver(s, c).ballistic.R;
     return out;
 }
-Rgb stack_ballistic_T(const LayerStack& s) {
-    Rgb out{};
-    for (int c = 0; c < 3; ++c) out[c] = StackSolver(s, c).ballistic.T;
-    return out;
-}
 
 double bessel_j0(double x) {
     x = std::abs(x);

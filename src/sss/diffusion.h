@@ -130,7 +130,6 @@ std::vector<double> stack_R(const LayerStack& s, int channel, const std::vector<
 Rgb stack_total_R(const LayerStack& s);
 Rgb stack_total_T(const LayerStack& s);
 Rgb stack_ballistic_R(const LayerStack& s);
-Rgb stack_ballistic_T(const LayerStack& s);  // the uncollided beam through a finite stack (0 for half-spaces)
 // Inverse 2-D Fourier transform of a radial function: f(r) = (1/2pi) int_0^inf F(k) J0(kr) k dk,
 // composite Gauss-Legendre on [0, k_max], panels narrow enough for the largest radius.
 std::vector<double> inverse_hankel(const std::function<double(double)>& F, const std::vector<double>& radii_mm,

@@ -228,9 +228,10 @@ std::optional<MaterialSpec> profile_medium(const DiffusionProfile& profile, Mode
     return m;
 }
 
-Rgb slab_diffuse_transmittance(const MaterialSpec& m, double d) {
+Rgb slab_transmittance(const MaterialSpec& m, double d) {
     Rgb t{0, 0, 0};
-    if (!(d > 0) || !(d < kInfinity)) return t;
+    if (!(d >= 0) || !(d < kInfinity)) return t;
+    d = std::max(d, 1e-9);  // d -> 0: the limit, a film that passes all but the Fresnel losses
     if (m.model == ModelKind::Layered) {
         LayerStack cut;
         cut.origin = m.stack.origin;
@@ -242,13 +243,11 @@ Rgb slab_diffuse_transmittance(const MaterialSpec& m, double d) {
             depth += l.thickness_mm;
             if (depth >= d) break;
         }
-        const Rgb total = stack_total_T(cut), ballistic = stack_ballistic_T(cut);
-        for (int c = 0; c < 3; ++c) t[c] = std::max(0.0, total[c] - ballistic[c]);
-        return t;
+        return stack_total_T(cut);  // diffuse + uncollided
     }
     for (int c = 0; c < 3; ++c) {
         const Slab s(m.sigma_s_prime[c], m.sigma_a[c], d, m.eta, m.eta);
-        t[c] = std::max(0.0, s.total_T() - s.ballistic_T);  // T_hat(0) includes the ballistic delta
+        t[c] = s.total_T();  // T_hat(0): diffuse part plus the uncollided beam
     }
     return t;
 }
@@ -261,7 +260,7 @@ TransmittanceTable make_transmittance_table(const MaterialSpec& m, const Rgb& R,
     // a transport mean free path): from the largest d of a doubling search at which T >= cutoff R,
     // bisect towards the first thickness beyond it where T < cutoff R.
     for (int c = 0; c < 3; ++c) {
-        auto above = [&](double d) { return slab_diffuse_transmittance(m, d)[c] >= cutoff * R[c]; };
+        auto above = [&](double d) { return slab_transmittance(m, d)[c] >= cutoff * R[c]; };
         double lo = 0, hi = 0;
         for (double d = 1e-3; d <= 1e4; d *= 2)
             if (above(d)) lo = d;
@@ -276,10 +275,10 @@ TransmittanceTable make_transmittance_table(const MaterialSpec& m, const Rgb& R,
     for (int c = 0; c < 3; ++c) table.values[c].assign(size_t(entries), 0.0);
     for (int c = 0; c < 3; ++c)
         for (int j = 0; j < entries && table.thickness_max_mm[c] > 0; ++j)
-            table.values[c][size_t(j)] = slab_diffuse_transmittance(m, table.thickness_max_mm[c] * j / (entries - 1))[c];
+            table.values[c][size_t(j)] = slab_transmittance(m, table.thickness_max_mm[c] * j / (entries - 1))[c];
     table.model = {{"model", m.model == ModelKind::Layered ? "multipole-layers (layer stack cut at d)" : "multipole slab"},
                    {"eta", m.eta},
-                   {"part", "diffuse (uncollided beam excluded)"},
+                   {"part", "total: diffuse + uncollided beam (both leave with the diffuse exit distribution)"},
                    {"citation", "Donner, Jensen, 'Light Diffusion in Multi-Layered Translucent Materials', SIGGRAPH 2005"}};
     table.fit_error = transmittance_table_error(table, m);
     return table;
@@ -294,7 +293,7 @@ Rgb transmittance_table_error(const TransmittanceTable& table, const MaterialSpe
         for (size_t j = 0; j + 1 < n; ++j)
             for (double f : {0.25, 0.5, 0.75}) {
                 const double d = dmax * (double(j) + f) / double(n - 1);
-                const double exact = slab_diffuse_transmittance(m, d)[c];
+                const double exact = slab_transmittance(m, d)[c];
                 if (exact <= 0) continue;
                 worst[c] = std::max(worst[c], std::abs(table.evaluate(c, d) - exact) / exact);
             }

@@ -48,19 +48,22 @@ std::optional<MaterialSpec> profile_medium(const DiffusionProfile& profile, Mode
                                            const std::string& where);
 
 // ---- Transmission through thin parts (issue 10) -------------------------------------------------
-// Total diffuse transmittance of a slab of thickness d_mm of the medium, lit from behind at normal
+// Total transmittance of a slab of thickness d_mm of the medium, lit from behind at normal
 // incidence, per unit flux entering: the multipole slab [DJ05] (Slab::total_T, both faces at the
-// medium's eta) or, for a layer stack, the stack cut at depth d_mm (layers below dropped, the
-// one containing d_mm shortened: by reciprocity of diffusion T is the same from either face),
-// minus the uncollided beam (ballistic_bounces), which leaves collimated, not diffusely.
-Rgb slab_diffuse_transmittance(const MaterialSpec& medium, double d_mm);
+// medium's eta; diffuse part plus the uncollided beam, ballistic_bounces) or, for a layer stack,
+// the stack cut at depth d_mm (layers below dropped, the one containing d_mm shortened: by
+// reciprocity of diffusion T is the same from either face). The renderer lets the uncollided
+// part leave with the diffuse exit distribution, as the photon reference does (its exit points
+// carry the uncollided photons too): against it on a 4 mm skin1 slab the diffuse part alone
+// is 13 / 29 / 68 % low (docs/physics.md §7).
+Rgb slab_transmittance(const MaterialSpec& medium, double d_mm);
 // The table of TransmittanceTable (profile.h): per channel, thickness_max_mm = the largest d at
 // which T_c(d) >= cutoff R_c (R_c: the profile's total reflectance; found by doubling then
 // bisection to 1e-4 relative, d <= 10 m), and `entries` samples on [0, thickness_max_mm]. Also
 // records fit_error (transmittance_table_error).
 TransmittanceTable make_transmittance_table(const MaterialSpec& medium, const Rgb& total_reflectance,
                                             int entries = 64, double cutoff = 1e-3);
-// Worst relative error of the table's linear lookup against slab_diffuse_transmittance, per
+// Worst relative error of the table's linear lookup against slab_transmittance, per
 // channel, at the midpoints between entries and at 3 points inside each interval, over the
 // thicknesses where T_c >= cutoff R_c (relative to the exact T there).
 Rgb transmittance_table_error(const TransmittanceTable& table, const MaterialSpec& medium);

@@ -211,7 +211,7 @@ std::string profile_to_json(const DiffusionProfile& p) {
             {"per_channel", {t.values[0], t.values[1], t.values[2]}},
             {"cutoff", t.cutoff},
             {"model", t.model},
-            {"grid", "per channel d_j = j thickness_max_mm / (N - 1) mm; diffuse slab transmittance per unit flux entering "
+            {"grid", "per channel d_j = j thickness_max_mm / (N - 1) mm; total slab transmittance per unit flux entering "
                      "the back face at normal incidence, linear between entries, 0 beyond thickness_max_mm"}};
         if (t.fit_error) j["transmittance"]["fit_error"] = *t.fit_error;
     }

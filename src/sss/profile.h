@@ -32,11 +32,10 @@ struct GaussianTerm {
     Rgb weights{0.0, 0.0, 0.0};
 };
 
-// Diffuse transmittance through a slab of the profile's medium, lit from behind at normal
-// incidence, per unit flux entering the back face (JSON "transmittance", optional; issue 10).
-// Per channel c a uniform grid d_j = j thickness_max_mm[c] / (N - 1), j = 0..N-1, of the
-// multipole's (or layered slab's) total diffuse transmittance T_c(d_j) [DJ05], the uncollided
-// (ballistic) beam excluded; beyond thickness_max_mm[c] it is below `cutoff` of the channel's total
+// Transmittance through a slab of the profile's medium, lit from behind at normal incidence, per
+// unit flux entering the back face (JSON "transmittance", optional; issue 10). Per channel c a
+// uniform grid d_j = j thickness_max_mm[c] / (N - 1), j = 0..N-1, of the multipole's (or layered
+// slab's) total transmittance T_c(d_j) [DJ05] (diffuse part and uncollided beam); beyond thickness_max_mm[c] it is below `cutoff` of the channel's total
 // reflectance and is taken as 0. Made by sss::make_transmittance_table (src/sss/model.h).
 struct TransmittanceTable {
     Rgb thickness_max_mm{0, 0, 0};

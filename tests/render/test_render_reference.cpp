@@ -13,20 +13,31 @@ using namespace skin_test;
 
 namespace {
 
-reference::ImageError gpu_against_brute(const scene::Scene& s, uint32_t w, uint32_t h, int samples) {
+scene::ImageRgba32f gpu_diffuse(const scene::Scene& s, uint32_t w, uint32_t h,
+                                render::Transmission transmission = render::Transmission::Auto) {
     render::Renderer r(context(), s);
     render::RenderOptions o;
     o.width = w, o.height = h;
     o.irradiance_size = 1024;
     o.specular = false;  // diffuse only: the reference's diffuse image
+    o.transmission = transmission;
     r.render(r.plan(o));
-    const scene::ImageRgba32f gpu = r.read_hdr();
+    return r.read_hdr();
+}
 
+reference::ReferenceFrame brute(const scene::Scene& s, uint32_t w, uint32_t h, int samples) {
     reference::ReferenceOptions ro;
     ro.width = w, ro.height = h;
     ro.brute_samples = samples;
-    const reference::ReferenceFrame ref = reference::render_reference(s, ro);
+    return reference::render_reference(s, ro);
+}
+
+reference::ImageError compare(const scene::ImageRgba32f& gpu, const reference::ReferenceFrame& ref, uint32_t w, uint32_t h) {
     return reference::compare_images(gpu, ref.diffuse, reference::interior_mask(ref.object_id, w, h));
+}
+
+reference::ImageError gpu_against_brute(const scene::Scene& s, uint32_t w, uint32_t h, int samples) {
+    return compare(gpu_diffuse(s, w, h), brute(s, w, h, samples), w, h);
 }
 
 void print(const char* name, const reference::ImageError& c) {
@@ -59,8 +70,13 @@ TEST_F(ReferenceComparison, SphereWithinTwoPercentOfBrute) {
 // (point-sampled lookups with a normal offset, issue 8). What is asserted is the energy balance
 // over the frame, which those local errors move by under 2 %.
 TEST_F(ReferenceComparison, BustEnergyWithinTwoPercentOfBrute) {
-    const reference::ImageError c = gpu_against_brute(scene::default_scene(), 320, 180, 1024);
+    const scene::Scene s = scene::default_scene();
+    const reference::ReferenceFrame ref = brute(s, 320, 180, 1024);
+    const reference::ImageError c = compare(gpu_diffuse(s, 320, 180), ref, 320, 180);
     print("bust 320x180", c);
+    // Measured for issue 7, not asserted: the same frame with transmission through thin parts forced
+    // on (the plan leaves it out here: the key light adds < 0.1 % through thin parts the camera sees).
+    print("bust 320x180, transmission forced on", compare(gpu_diffuse(s, 320, 180, render::Transmission::On), ref, 320, 180));
     EXPECT_GT(c.pixels, 5000u);
     for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(c.channel[ch].mean_ratio, 1.0, 0.02) << "channel " << ch;
 }

@@ -1,5 +1,5 @@
 // Light through thin parts (issue 10) against the physics: a slab of the skin medium lit from
-// behind gives on its front the multipole's total diffuse transmittance [DJ05], computed here in
+// behind gives on its front the multipole's total transmittance [DJ05], computed here in
 // closed form (sss::Slab, independent of the table the renderer reads); a wedge is monotonic in
 // thickness; a thick sphere shows nothing on its dark side; the lit side is not counted twice;
 // the frame plan includes the pass exactly where thin parts are lit from behind.
@@ -28,12 +28,11 @@ sss::DiffusionProfile skin1() {
     return p;
 }
 
-// [DJ05] multipole slab of the profile's medium, both faces at its eta: total transmittance minus
-// the uncollided beam (closed form, k = 0 of the frequency-space pole sum).
-double multipole_diffuse_T(const sss::DiffusionProfile& p, int c, double d_mm) {
+// [DJ05] multipole slab of the profile's medium, both faces at its eta: total transmittance, the
+// diffuse part and the uncollided beam (closed form, k = 0 of the frequency-space pole sum).
+double multipole_T(const sss::DiffusionProfile& p, int c, double d_mm) {
     const double sps = p.source["sigma_s_prime"][c].get<double>(), sa = p.source["sigma_a"][c].get<double>();
-    const sss::Slab s(sps, sa, d_mm, p.eta, p.eta);
-    return s.total_T() - s.ballistic_T;
+    return sss::Slab(sps, sa, d_mm, p.eta, p.eta).total_T();
 }
 
 // A closed box of `thickness` mm under the 100 x 100 mm top face, lit by a unit directional light
@@ -76,7 +75,7 @@ std::string left_out_why(const render::FramePlan& p, const std::string& name) {
 
 // Front radiance of a back-lit slab at normal incidence and normal view:
 //   L_c = E (1 - F(eta, 1)) T_c(d) X_c(1),
-// Fresnel transmission into the back face, the multipole's diffuse transmittance, and the exit
+// Fresnel transmission into the back face, the multipole's total transmittance, and the exit
 // distribution of the profile (the same X as every diffuse term of the renderer).
 TEST_F(GpuTest, BackLitSlabGivesTheMultipoleTransmittance) {
     const auto profile = skin1();
@@ -92,7 +91,7 @@ TEST_F(GpuTest, BackLitSlabGivesTheMultipoleTransmittance) {
         ASSERT_TRUE(all_finite(hdr));
         const glm::dvec3 L = centre_average(hdr, 64, 64, 2);
         for (int c = 0; c < 3; ++c) {
-            const double T = multipole_diffuse_T(profile, c, d);
+            const double T = multipole_T(profile, c, d);
             const double expected = Tin * T * sss::exit_radiance_factor(profile, c, 1.0);
             const bool in_table = T >= profile.transmittance->cutoff * R[c];
             std::printf("[transmission] slab d = %.0f mm channel %d: render %.6e, multipole %.6e (T = %.4e, T/R = %.4e), "
@@ -117,7 +116,7 @@ TEST_F(GpuTest, WedgeTransmissionDecreasesWithThickness) {
     for (auto& v : scene.objects[0].mesh.vertices)
         if (v.position.z < -1e-3f) v.position.z = -(2.0f + 6.0f * (v.position.x + 50.0f) / 100.0f);
     for (int c = 0; c < 3; ++c)  // the fixture: the physics itself is monotonic over 2..8 mm
-        ASSERT_GT(multipole_diffuse_T(profile, c, 2.0), multipole_diffuse_T(profile, c, 3.0));
+        ASSERT_GT(multipole_T(profile, c, 2.0), multipole_T(profile, c, 3.0));
     scene.camera.ortho_height = 25.0f;  // 256 x 64 px: 100 mm across
     render::Renderer r(context(), scene);
     auto o = small_options(256);
@@ -138,7 +137,7 @@ TEST_F(GpuTest, WedgeTransmissionDecreasesWithThickness) {
             const double mm = (x + 0.5) / 256.0 * 100.0 - 50.0;
             std::printf("[transmission] wedge x %+.1f mm (d %.2f mm) channel %d: %.6e (multipole %.6e)\n", mm,
                         2.0 + 6.0 * (mm + 50.0) / 100.0, c, v,
-                        (1 - sss::fresnel_dielectric(profile.eta, 1.0)) * multipole_diffuse_T(profile, c, 2.0 + 6.0 * (mm + 50.0) / 100.0) *
+                        (1 - sss::fresnel_dielectric(profile.eta, 1.0)) * multipole_T(profile, c, 2.0 + 6.0 * (mm + 50.0) / 100.0) *
                             sss::exit_radiance_factor(profile, c, 1.0));
             EXPECT_LT(v, previous) << "channel " << c << " at x = " << mm << " mm";
             EXPECT_GT(v, 0.0) << "channel " << c << " at x = " << mm << " mm";

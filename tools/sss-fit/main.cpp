@@ -236,13 +236,13 @@ DiffusionProfile to_profile(const FitResult& f, const RadialSamples& s, double e
 // The transmission table's figures against the multipole (sss-fit report, sss-fit transmittance).
 void print_transmittance(const TransmittanceTable& t, const MaterialSpec& medium, const Rgb& R) {
     const Rgb err = transmittance_table_error(t, medium);
-    std::cout << "Transmission table (" << t.model.value("model", std::string("?")) << ", diffuse part, per unit flux entering the back face; "
+    std::cout << "Transmission table (" << t.model.value("model", std::string("?")) << ", total (diffuse + uncollided), per unit flux entering the back face; "
               << t.values[0].size() << " entries per channel up to where T < " << t.cutoff * 100 << " % of R):\n"
               << std::setprecision(4) << " reach (mm)        " << t.thickness_max_mm[0] << "  " << t.thickness_max_mm[1] << "  " << t.thickness_max_mm[2]
               << "\n fit error (max relative, linear lookup vs multipole)  " << std::scientific << std::setprecision(2) << err[0] << "  " << err[1]
               << "  " << err[2] << std::defaultfloat << "\n d_mm   T_r        T_g        T_b        T_r/R_r    T_g/R_g    T_b/R_b   (multipole; table)\n";
     for (double d : {0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0}) {
-        const Rgb exact = slab_diffuse_transmittance(medium, d);
+        const Rgb exact = slab_transmittance(medium, d);
         std::cout << " " << std::setw(5) << d << std::scientific << std::setprecision(3);
         for (int c = 0; c < 3; ++c) std::cout << "  " << exact[c];
         for (int c = 0; c < 3; ++c) std::cout << "  " << (R[c] > 0 ? exact[c] / R[c] : 0.0);
