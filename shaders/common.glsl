@@ -235,11 +235,15 @@ vec3 transmittance_over_reflectance(float d_mm) {
 }
 
 // Light that enters the far face and leaves at P, per unit of the profile's reflectance: for each
-// shadowed light with planned transmission, E_l cos(theta_b) (1 - s F(eta, cos theta_b)) T(d)/R,
-// d the thickness along the light. The far face's normal is taken as -Ngeom (parallel faces:
-// exact for a slab, and for the chords of a sphere by symmetry); a face towards the light
-// (cos theta_b <= 0) gets nothing, so the lit side is not counted twice.
-vec3 transmitted_back_irradiance(vec3 P, vec3 Ngeom, float s) {
+// shadowed light with planned transmission, E_l cos(theta_b) (1 - s F(eta, cos theta_b)) T(d)/R.
+// d is the thickness along the light, but at least the part's thickness along the inward normal
+// t_n: through a slab the chord along L is t_n / cos >= t_n anyway, while a short chord through a
+// thick body (light grazing it near the terminator) is light the surface blur already carries
+// from the lit side; counted as transmission it would be counted twice (the default bust, forced
+// on: RMS against brute 5.9 -> 21.5 % in red). The far face's normal is taken as -Ngeom
+// (parallel faces: exact for a slab, and for the chords of a sphere by symmetry); a face towards
+// the light (cos theta_b <= 0) gets nothing, so the lit side is not counted twice either.
+vec3 transmitted_back_irradiance(vec3 P, vec3 Ngeom, float s, float normal_thickness_mm) {
     vec3 sum = vec3(0.0);
     for (int i = 0; i < LIGHT_COUNT; ++i) {
         if (shadow_slot(i) < 0 || object.transmit_lights[i] <= 0.0) continue;
@@ -248,7 +252,7 @@ vec3 transmitted_back_irradiance(vec3 P, vec3 Ngeom, float s) {
         float cb = -dot(Ngeom, L);
         if (cb <= 0.0) continue;
         sum += E * cb * (1.0 - s * fresnel_dielectric(object.material.z, cb)) *
-               transmittance_over_reflectance(light_thickness_mm(i, P));
+               transmittance_over_reflectance(max(light_thickness_mm(i, P), normal_thickness_mm));
     }
     return sum;
 }

@@ -24,6 +24,7 @@
 #include "shaders/stretch.frag.h"
 #include "shaders/tonemap.frag.h"
 #include "shaders/transmission.frag.h"
+#include "shaders/transmission.vert.h"
 
 static_assert(render::kExitBins == 16, "renderer.h sizes exit_factor_ with 16");
 static_assert(render::kTransmitEntries == 64, "renderer.h sizes TransmitTable with 64");
@@ -120,6 +121,7 @@ std::pair<glm::mat4, float> light_matrix(const Light& light, const SceneBounds& 
 
 struct Renderer::GpuObject {
     gpu::Buffer vertices, indices;
+    gpu::Buffer thickness;  // float per vertex: inward-normal thickness in mm (transmission pass)
     uint32_t index_count = 0;
     std::unique_ptr<gpu::Image> albedo, normal, specular;
     gpu::Buffer uniforms;
@@ -205,6 +207,15 @@ Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
         g->indices = gpu::Buffer(ctx, ibytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, true);
         g->indices.write(m.indices.data(), ibytes);
         g->index_count = uint32_t(m.indices.size());
+        {
+            // Open meshes (no opposite face) get a thickness beyond any table: no transmission.
+            std::vector<float> t(m.vertices.size(), 1e9f);
+            const auto& samples = stats_[objects_.size()].thickness.samples;
+            for (size_t i = 0; i < t.size() && i < samples.size(); ++i)
+                if (std::isfinite(samples[i].thickness_mm)) t[i] = samples[i].thickness_mm;
+            g->thickness = gpu::Buffer(ctx, std::max<size_t>(t.size(), 1) * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, true);
+            g->thickness.write(t.data(), t.size() * sizeof(float));
+        }
         auto upload = [&](const std::optional<Image8>& img, bool srgb) -> std::unique_ptr<gpu::Image> {
             if (!img) return nullptr;
             texture_bytes_ += img->rgba.size();
@@ -531,11 +542,15 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
         for (int v : sc.values) k += "," + std::to_string(v);
         return k;
     };
-    auto draw_object = [&](int oi) {
+    auto draw_object = [&](int oi, bool with_thickness = false) {
         const GpuObject& g = *objects_[oi];
         VkDeviceSize offset = 0;
         VkBuffer vb = g.vertices.get();
         vkCmdBindVertexBuffers(cmd, 0, 1, &vb, &offset);
+        if (with_thickness) {
+            VkBuffer tb = g.thickness.get();
+            vkCmdBindVertexBuffers(cmd, 1, 1, &tb, &offset);
+        }
         vkCmdBindIndexBuffer(cmd, g.indices.get(), 0, VK_INDEX_TYPE_UINT32);
         vkCmdDrawIndexed(cmd, g.index_count, 1, 0, 0, 0);
     };
@@ -608,12 +623,18 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
             const bool adds_transmitted = (irr || exitance) && op.transmission();
             auto sc = exitance ? mesh_spec(oi, true, op.camera_level_count(), true, adds_transmitted)
                                : mesh_spec(oi, false, 0, false, adds_transmitted);
+            const bool transmission = pass.kind == PassKind::Transmission;
             VkPipeline pipe = pipeline_for(std::string(pass_kind_name(pass.kind)) + spec_key(sc), [&] {
-                auto fs = exitance                                 ? spv(final_frag_spv)
-                          : irr                                    ? spv(irradiance_frag_spv)
-                          : pass.kind == PassKind::Transmission ? spv(transmission_frag_spv)
-                                                                   : spv(stretch_frag_spv);
-                return mesh_desc(spv(mesh_uv_vert_spv), fs, sc, kColorFormat, false);
+                auto fs = exitance       ? spv(final_frag_spv)
+                          : irr          ? spv(irradiance_frag_spv)
+                          : transmission ? spv(transmission_frag_spv)
+                                         : spv(stretch_frag_spv);
+                auto d = mesh_desc(transmission ? spv(transmission_vert_spv) : spv(mesh_uv_vert_spv), fs, sc, kColorFormat, false);
+                if (transmission) {  // + the per-vertex thickness, binding 1, location 4
+                    d.vertex_bindings.push_back({1, sizeof(float), VK_VERTEX_INPUT_RATE_VERTEX});
+                    d.vertex_attributes.push_back({4, 1, VK_FORMAT_R32_SFLOAT, 0});
+                }
+                return d;
             });
             VkDescriptorSet set = object_set(plan, oi, exitance, adds_transmitted);
             begin_rendering(cmd, &target, nullptr, transparent);
@@ -622,7 +643,7 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
             const glm::vec4 push(float(pass.width), float(pass.height), 0, 0);
             vkCmdPushConstants(cmd, P.mesh_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
                                sizeof(push), &push);
-            draw_object(oi);
+            draw_object(oi, transmission);
             vkCmdEndRendering(cmd);
             if (pass.kind == PassKind::Stretch && scene_.objects[oi].is_static) stretch_ready_pending_.push_back(oi);
             break;
