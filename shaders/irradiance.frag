@@ -1,10 +1,8 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Irradiance entering the medium, in texture space, times the pre-scatter albedo. Alpha is
-// coverage: empty texels stay (0, 0, 0, 0) and every later lookup divides by alpha, so blurs
-// near chart borders renormalise instead of pulling in black.
-#define SHADOW_TAPS 2
-#include "common.glsl"
+// Irradiance in texture space with the mesh rasterised into its atlas (mesh_uv.vert): deforming
+// meshes, or the baked surface switched off. Static meshes use irradiance_atlas.frag.
+#include "texel_irradiance.glsl"
 
 layout(location = 0) in vec3 in_world;
 layout(location = 1) in vec3 in_normal;
@@ -12,11 +10,4 @@ layout(location = 2) in vec4 in_tangent;
 layout(location = 3) in vec2 in_uv;
 layout(location = 0) out vec4 out_irradiance;
 
-void main() {
-    vec3 Ng = normalize(in_normal);
-    PREPARE_SHADOWS(in_world, Ng);  // filtered over one irradiance texel
-    vec3 N = shading_normal(in_normal, in_tangent, in_uv);
-    float s = specular_scale(in_uv);
-    vec3 E = transmitted_irradiance(in_world, N, Ng, s);
-    out_irradiance = vec4(E * pre_scatter_albedo(in_uv), 1.0);
-}
+void main() { out_irradiance = texel_irradiance(in_world, in_normal, in_tangent, in_uv, dFdx(in_world), dFdy(in_world)); }

@@ -37,7 +37,8 @@ int main(int argc, char** argv) {
     std::string scene_path, out_png, out_exr, size = "1280x720", method = "texture", device, dump_dir;
     uint32_t irradiance_size = 0;
     int bench = 0;
-    bool explain = false, json = false, validation = false, no_stretch = false, no_specular = false, floor = false;
+    bool explain = false, json = false, validation = false, no_stretch = false, no_specular = false, floor = false,
+         no_baked = false;
     float exposure = 1.0f;
     app.add_option("--scene", scene_path, "scene JSON (default: the embedded default scene)");
     app.add_option("--out", out_png, "PNG output (sRGB, tone-mapped)");
@@ -54,6 +55,8 @@ int main(int argc, char** argv) {
     app.add_flag("--validation", validation, "enable VK_LAYER_KHRONOS_validation; any message fails the run (exit 2)");
     app.add_flag("--no-stretch-correction", no_stretch, "blur with one constant mm-per-uv (for comparison)");
     app.add_flag("--no-specular", no_specular, "leave out the specular layer");
+    app.add_flag("--no-baked-surface", no_baked,
+                 "rasterise static meshes into the irradiance atlas every frame instead of baking their surface once (for comparison)");
     app.add_option("--exposure", exposure, "exposure multiplier before tone mapping")->check(cli::PositiveFinite)->capture_default_str();
     app.add_flag("--bench-floor", floor, "add a texelFetch copy of the irradiance texture (benchmark floor)");
     if (const auto rc = cli::parse(app, argc, argv, "skin-capture")) return *rc;
@@ -68,6 +71,7 @@ int main(int argc, char** argv) {
         options.irradiance_size = irradiance_size;
         options.stretch_correction = !no_stretch;
         options.specular = !no_specular;
+        options.baked_surface = !no_baked;
         options.exposure = exposure;
         options.floor_pass = floor;
         options.exitance_pass = !dump_dir.empty();

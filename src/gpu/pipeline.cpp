@@ -136,8 +136,8 @@ Unique<VkPipeline> make_graphics_pipeline(const Context& ctx, const GraphicsPipe
     multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
     VkPipelineDepthStencilStateCreateInfo depth{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
     depth.depthTestEnable = d.depth_test ? VK_TRUE : VK_FALSE;
-    depth.depthWriteEnable = d.depth_test ? VK_TRUE : VK_FALSE;
-    depth.depthCompareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
+    depth.depthWriteEnable = d.depth_test && d.depth_write ? VK_TRUE : VK_FALSE;
+    depth.depthCompareOp = d.depth_compare;
     std::vector<VkPipelineColorBlendAttachmentState> blend(d.color_formats.size());
     for (auto& b : blend) b.colorWriteMask = 0xF;
     VkPipelineColorBlendStateCreateInfo blending{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};

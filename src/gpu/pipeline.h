@@ -52,6 +52,8 @@ struct GraphicsPipelineDesc {
     std::vector<VkFormat> color_formats;
     VkFormat depth_format = VK_FORMAT_UNDEFINED;
     bool depth_test = false;
+    bool depth_write = true;                          // with depth_test
+    VkCompareOp depth_compare = VK_COMPARE_OP_LESS_OR_EQUAL;
     VkCullModeFlags cull = VK_CULL_MODE_NONE;
     bool depth_bias = false;
 };

@@ -1,5 +1,6 @@
 #include "gpu/resources.h"
 
+#include <algorithm>
 #include <cstring>
 
 #include "gpu/check.h"
@@ -62,7 +63,7 @@ Image::Image(const Context& ctx, const ImageDesc& desc) : desc_(desc) {
     info.imageType = VK_IMAGE_TYPE_2D;
     info.format = desc.format;
     info.extent = {desc.width, desc.height, 1};
-    info.mipLevels = 1;
+    info.mipLevels = desc.mip_levels;
     info.arrayLayers = 1;
     info.samples = VK_SAMPLE_COUNT_1_BIT;
     info.tiling = VK_IMAGE_TILING_OPTIMAL;
@@ -81,7 +82,7 @@ Image::Image(const Context& ctx, const ImageDesc& desc) : desc_(desc) {
     view_info.image = img;
     view_info.viewType = VK_IMAGE_VIEW_TYPE_2D;
     view_info.format = desc.format;
-    view_info.subresourceRange = {aspect(), 0, 1, 0, 1};
+    view_info.subresourceRange = {aspect(), 0, desc.mip_levels, 0, 1};
     VkImageView v;
     VK_CHECK(vkCreateImageView(dev, &view_info, nullptr, &v));
     view_ = Unique<VkImageView>(v, [dev](VkImageView x) { vkDestroyImageView(dev, x, nullptr); });
@@ -110,13 +111,14 @@ void Image::transition(VkCommandBuffer cmd, VkImageLayout layout, VkPipelineStag
     access_ = access;
 }
 
-Unique<VkSampler> make_sampler(const Context& ctx, VkFilter filter, VkSamplerAddressMode address, bool compare_depth) {
+Unique<VkSampler> make_sampler(const Context& ctx, VkFilter filter, VkSamplerAddressMode address, bool compare_depth,
+                               bool mipmaps) {
     VkSamplerCreateInfo info{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
     info.magFilter = filter;
     info.minFilter = filter;
-    info.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+    info.mipmapMode = mipmaps ? VK_SAMPLER_MIPMAP_MODE_LINEAR : VK_SAMPLER_MIPMAP_MODE_NEAREST;
     info.addressModeU = info.addressModeV = info.addressModeW = address;
-    info.maxLod = 0.0f;
+    info.maxLod = mipmaps ? VK_LOD_CLAMP_NONE : 0.0f;
     info.borderColor = compare_depth ? VK_BORDER_COLOR_FLOAT_OPAQUE_WHITE : VK_BORDER_COLOR_FLOAT_TRANSPARENT_BLACK;
     info.compareEnable = compare_depth ? VK_TRUE : VK_FALSE;
     info.compareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
@@ -128,7 +130,7 @@ Unique<VkSampler> make_sampler(const Context& ctx, VkFilter filter, VkSamplerAdd
 
 void image_barrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
                    VkPipelineStageFlags2 src_stage, VkAccessFlags2 src_access, VkPipelineStageFlags2 dst_stage,
-                   VkAccessFlags2 dst_access) {
+                   VkAccessFlags2 dst_access, uint32_t base_level, uint32_t level_count) {
     VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
     b.srcStageMask = src_stage;
     b.srcAccessMask = src_access;
@@ -139,7 +141,7 @@ void image_barrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect
     b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
     b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
     b.image = image;
-    b.subresourceRange = {aspect, 0, 1, 0, 1};
+    b.subresourceRange = {aspect, base_level, level_count, 0, 1};
     VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
     dep.imageMemoryBarrierCount = 1;
     dep.pImageMemoryBarriers = &b;
@@ -168,9 +170,49 @@ void upload_image(const Context& ctx, Image& image, const void* pixels, size_t b
         region.imageSubresource = {image.aspect(), 0, 0, 1};
         region.imageExtent = {image.desc().width, image.desc().height, 1};
         vkCmdCopyBufferToImage(cmd, staging.get(), image.get(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+        if (image.desc().mip_levels > 1) image.generate_mipmaps(cmd);
         image.transition(cmd, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
                          VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
     });
+}
+
+uint32_t full_mip_levels(uint32_t width, uint32_t height) {
+    uint32_t levels = 1;
+    for (uint32_t side = std::max(width, height); side > 1; side >>= 1) ++levels;
+    return levels;
+}
+
+bool can_blit_mipmaps(const Context& ctx, VkFormat format) {
+    VkFormatProperties props;
+    vkGetPhysicalDeviceFormatProperties(ctx.physical_device(), format, &props);
+    const VkFormatFeatureFlags need = VK_FORMAT_FEATURE_BLIT_SRC_BIT | VK_FORMAT_FEATURE_BLIT_DST_BIT |
+                                      VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT;
+    return (props.optimalTilingFeatures & need) == need;
+}
+
+void Image::generate_mipmaps(VkCommandBuffer cmd) {
+    int32_t w = int32_t(desc_.width), h = int32_t(desc_.height);
+    for (uint32_t level = 1; level < desc_.mip_levels; ++level) {
+        // Level - 1 was written (copy or blit): it becomes the source of this blit.
+        image_barrier(cmd, image_, aspect(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                      VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_BLIT_BIT,
+                      VK_ACCESS_2_TRANSFER_READ_BIT, level - 1, 1);
+        const int32_t nw = std::max(w / 2, 1), nh = std::max(h / 2, 1);
+        VkImageBlit blit{};
+        blit.srcSubresource = {aspect(), level - 1, 0, 1};
+        blit.srcOffsets[1] = {w, h, 1};
+        blit.dstSubresource = {aspect(), level, 0, 1};
+        blit.dstOffsets[1] = {nw, nh, 1};
+        vkCmdBlitImage(cmd, image_, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, image_, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
+                       &blit, VK_FILTER_LINEAR);
+        w = nw, h = nh;
+    }
+    image_barrier(cmd, image_, aspect(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                  VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_BLIT_BIT,
+                  VK_ACCESS_2_TRANSFER_READ_BIT, desc_.mip_levels - 1, 1);
+    layout_ = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+    stage_ = VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT;
+    access_ = VK_ACCESS_2_TRANSFER_READ_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT;
 }
 
 std::vector<uint8_t> read_image(const Context& ctx, Image& image, size_t bpp) {

@@ -194,7 +194,9 @@ const char* pass_kind_name(PassKind kind) {
         case PassKind::Shadow: return "shadow";
         case PassKind::Stretch: return "stretch";
         case PassKind::StretchDilate: return "stretch-dilate";
+        case PassKind::Surface: return "surface";
         case PassKind::Irradiance: return "irradiance";
+        case PassKind::IrradianceAtlas: return "irradiance-atlas";
         case PassKind::BlurU: return "blur-u";
         case PassKind::BlurV: return "blur-v";
         case PassKind::Exitance: return "exitance";
@@ -211,6 +213,11 @@ std::string irradiance_name(const Object& o) { return "irradiance[" + o.name + "
 std::string level_name(const Object& o, int level) { return "level[" + o.name + "][" + std::to_string(level) + "]"; }
 std::string blur_temp_name(const Object& o, int level) { return "blur-temp[" + o.name + "][" + std::to_string(level) + "]"; }
 std::string exitance_name(const Object& o) { return "exitance[" + o.name + "]"; }
+std::string surface_name(const Object& o, int attachment) {
+    static const char* const kParts[kSurfaceAttachments] = {"position", "normal", "tangent", "dpdx", "dpdy"};
+    return "surface[" + o.name + "]." + kParts[attachment];
+}
+std::string surface_mask_name(const Object& o) { return "surface-mask[" + o.name + "]"; }
 
 FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& stats, const RenderOptions& options,
                           const PlanState& state) {
@@ -227,6 +234,14 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         }
         const int slot = int(plan.shadowed_lights.size());
         plan.shadowed_lights.push_back(l);
+        // The map depends only on the light's matrix, its size and the casters: kept while none of
+        // them changed (the renderer compares them with the frame that drew it; deforming casters
+        // are never "unchanged").
+        if (l < int(state.shadow_ready.size()) && state.shadow_ready[l]) {
+            plan.left_out.push_back({name, "kept: light " + std::to_string(l) +
+                                               " and every shadow caster are unchanged since an earlier frame drew its map"});
+            continue;
+        }
         PlannedPass p{PassKind::Shadow, name};
         p.light = l;
         p.width = p.height = uint32_t(light.shadow_map_size);
@@ -426,13 +441,48 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             plan.left_out.push_back({"irradiance" + tag, "no Gaussian is wider than a texel: all diffuse light is "
                                                          "evaluated at the pixel"});
         } else {
-            PlannedPass irr{PassKind::Irradiance, "irradiance" + tag};
+            // Static meshes: the surface is baked into the atlas once (position, normal, tangent
+            // frame and the texel footprint the shadow filter needs, object space) and the pass runs
+            // over the atlas' texels, so its cost follows the texel count and the lights, not the
+            // triangle count. Deforming meshes rasterise the mesh into the atlas every frame.
+            const bool baked = obj.is_static && options.baked_surface;
+            PlannedPass irr{baked ? PassKind::IrradianceAtlas : PassKind::Irradiance, "irradiance" + tag};
             irr.object = oi;
             irr.width = irr.height = N;
             irr.reads = shadow_reads;
             irr.writes = {irradiance_name(obj)};
-            irr.why = op.size_why;
-            plan.passes.insert(plan.passes.begin() + first_blur_pass, irr);
+            std::vector<PlannedPass> passes;
+            if (baked) {
+                std::vector<std::string> surface;
+                for (int a = 0; a < kSurfaceAttachments; ++a) surface.push_back(surface_name(obj, a));
+                surface.push_back(surface_mask_name(obj));
+                const bool ready = oi < int(state.surface_size.size()) && state.surface_size[oi] == N;
+                if (ready) {
+                    plan.left_out.push_back({"surface" + tag, "static mesh: surface atlas at " + std::to_string(N) +
+                                                                  "^2 baked in an earlier frame"});
+                } else {
+                    PlannedPass bake{PassKind::Surface, "surface" + tag};
+                    bake.object = oi;
+                    bake.width = bake.height = N;
+                    bake.writes = surface;
+                    bake.why = "static mesh: position, normal, tangent frame and texel footprint per texel (object space), "
+                               "rasterised once and kept (again only if the irradiance size changes)";
+                    passes.push_back(bake);
+                }
+                irr.reads.insert(irr.reads.end(), surface.begin(), surface.end());
+                irr.why = op.size_why + "; over the baked surface's texels: " + std::to_string(obj.mesh.indices.size() / 3) +
+                          " triangles are not rasterised per frame; the " + fmt(100 * (1 - st.uv_coverage)) +
+                          " % of texels outside every chart are skipped (the bake's depth mask)";
+            } else {
+                irr.why = op.size_why + (obj.is_static ? "; mesh rasterised into the atlas (baked surface switched off)"
+                                                       : "; deforming mesh: rasterised into the atlas every frame "
+                                                         "(a baked surface would be stale)");
+            }
+            passes.push_back(irr);
+            plan.passes.insert(plan.passes.begin() + first_blur_pass, passes.begin(), passes.end());
+            op.notes.push_back("irradiance runs on every covered texel, also those off screen or facing away from every "
+                               "light: blur taps of visible texels reach them (up to 2.5 sigma of the widest level), and "
+                               "ambient light reaches them too");
         }
         if (options.exitance_pass) {
             PlannedPass e{PassKind::Exitance, "exitance" + tag};

@@ -31,6 +31,10 @@ struct RenderOptions {
     float exposure = 1.0f;
     bool floor_pass = false;         // benchmark: add a plain texelFetch copy of the irradiance
     bool exitance_pass = false;      // tests, --dump-passes: diffuse exitance M(x) in texture space
+    // Static meshes: bake the surface (position, normal, tangent frame, texel footprint) into the
+    // atlas once and run the irradiance pass over its texels. false: rasterise the mesh into the
+    // atlas every frame, as deforming meshes always do (tests compare the two).
+    bool baked_surface = true;
     // Largest bilinear-lookup error a reduced-resolution level may add, as a fraction of the
     // channel's total reflectance (see make_frame_plan).
     double level_error_budget = 0.005;
@@ -39,7 +43,13 @@ struct RenderOptions {
     double edge_error_budget = 0.03;
 };
 
-enum class PassKind { Shadow, Stretch, StretchDilate, Irradiance, BlurU, BlurV, Exitance, Final, Tonemap, FloorCopy };
+enum class PassKind {
+    Shadow, Stretch, StretchDilate,
+    Surface,          // static mesh: bake position, normal, tangent frame and footprint per atlas texel (once)
+    Irradiance,       // the mesh rasterised into its atlas (deforming meshes, or baking switched off)
+    IrradianceAtlas,  // a full-atlas pass over the baked surface's texels (static meshes)
+    BlurU, BlurV, Exitance, Final, Tonemap, FloorCopy
+};
 const char* pass_kind_name(PassKind kind);
 
 // Powers of two from a real size in texels: the nearest in log2, and the smallest >= x. 1 for
@@ -108,6 +118,9 @@ struct FramePlan {
 // Inputs that change between frames without changing the scene.
 struct PlanState {
     std::vector<bool> stretch_ready;   // per object: a stretch map from an earlier frame is valid
+    std::vector<uint32_t> surface_size; // per object: side of the surface atlas baked in an earlier frame (0: none)
+    std::vector<bool> shadow_ready;    // per light: its shadow map from an earlier frame is still valid
+                                       // (the light and every shadow caster unchanged since)
 };
 
 // Error of the unblurred Gaussians at a straight, hard shadow edge, per channel, as a fraction of
@@ -136,5 +149,13 @@ std::string irradiance_name(const Object& o);
 std::string level_name(const Object& o, int level);
 std::string blur_temp_name(const Object& o, int level);
 std::string exitance_name(const Object& o);
+// The baked surface atlas of a static mesh (PassKind::Surface): kSurfaceAttachments float
+// images, object space, one texel per irradiance texel:
+//   0 position (w: 1 where a chart covers the texel), 1 normal, 2 tangent (w: handedness),
+//   3, 4 dP/dx, dP/dy: the position's step to the next texel along u and v (the shadow filter's footprint)
+// and a depth mask (0 where covered, 1 elsewhere) that lets the irradiance pass skip empty texels.
+inline constexpr int kSurfaceAttachments = 5;
+std::string surface_name(const Object& o, int attachment);
+std::string surface_mask_name(const Object& o);
 
 }  // namespace render

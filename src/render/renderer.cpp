@@ -18,10 +18,13 @@
 #include "shaders/floor_copy.frag.h"
 #include "shaders/fullscreen.vert.h"
 #include "shaders/irradiance.frag.h"
+#include "shaders/irradiance_atlas.frag.h"
 #include "shaders/mesh_camera.vert.h"
 #include "shaders/mesh_uv.vert.h"
 #include "shaders/shadow.vert.h"
 #include "shaders/stretch.frag.h"
+#include "shaders/surface.frag.h"
+#include "shaders/surface.vert.h"
 #include "shaders/tonemap.frag.h"
 
 static_assert(render::kExitBins == 16, "renderer.h sizes exit_factor_ with 16");
@@ -33,6 +36,19 @@ namespace {
 constexpr VkFormat kColorFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
 constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
 constexpr VkFormat kLdrFormat = VK_FORMAT_R8G8B8A8_UNORM;
+// The baked surface holds positions and directions: 32-bit floats, so the irradiance read from it
+// matches the rasterised pass' (whose interpolants are 32-bit) to rounding.
+constexpr VkFormat kSurfaceFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
+
+bool starts_with(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
+
+// Format of each image the plan names (frame_plan.h's resource names).
+VkFormat format_of(const std::string& name) {
+    if (name == "ldr") return kLdrFormat;
+    if (name == "depth" || starts_with(name, "shadow-map") || starts_with(name, "surface-mask")) return kDepthFormat;
+    if (starts_with(name, "surface[")) return kSurfaceFormat;
+    return kColorFormat;
+}
 constexpr uint32_t kTapBlockStride = 512;  // >= sizeof(TapBlock) and any minUniformBufferOffsetAlignment
 constexpr uint32_t kMaxTapBlocks = 128;
 constexpr uint32_t kMaxSetsPerFrame = 512;
@@ -60,23 +76,32 @@ VkRenderingAttachmentInfo attachment(VkImageView view, VkImageLayout layout, VkC
     return a;
 }
 
-void begin_rendering(VkCommandBuffer cmd, gpu::Image* color, gpu::Image* depth, VkClearColorValue clear_color) {
-    const VkExtent2D extent = color ? color->extent() : depth->extent();
-    VkRenderingAttachmentInfo c{}, d{};
+// Dynamic rendering into `colors` (cleared to clear_color) and an optional depth attachment,
+// cleared to 1 or, with load_depth, kept as it is and only tested against (the irradiance pass
+// over the baked surface's mask).
+void begin_rendering(VkCommandBuffer cmd, std::initializer_list<gpu::Image*> colors, gpu::Image* depth,
+                     VkClearColorValue clear_color, bool load_depth = false) {
+    const VkExtent2D extent = colors.size() ? (*colors.begin())->extent() : depth->extent();
+    std::vector<VkRenderingAttachmentInfo> c;
+    VkRenderingAttachmentInfo d{};
     VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
     info.renderArea = {{0, 0}, extent};
     info.layerCount = 1;
-    if (color) {
+    for (gpu::Image* color : colors) {
         VkClearValue v{};
         v.color = clear_color;
-        c = attachment(color->view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, v);
-        info.colorAttachmentCount = 1;
-        info.pColorAttachments = &c;
+        c.push_back(attachment(color->view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, v));
     }
+    info.colorAttachmentCount = uint32_t(c.size());
+    info.pColorAttachments = c.data();
     if (depth) {
         VkClearValue v{};
         v.depthStencil = {1.0f, 0};
         d = attachment(depth->view(), VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, v);
+        if (load_depth) {
+            d.loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;
+            d.storeOp = VK_ATTACHMENT_STORE_OP_NONE;  // read only: no write access to synchronise
+        }
         info.pDepthAttachment = &d;
     }
     vkCmdBeginRendering(cmd, &info);
@@ -135,7 +160,7 @@ struct Renderer::Pipelines {
 
 Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
     : ctx_(ctx), scene_(scene), stats_(compute_scene_stats(scene)), stretch_ready_(scene.objects.size(), false),
-      timer_(ctx, 256) {
+      surface_size_(scene.objects.size(), 0), shadow_drawn_(scene.lights.size()), timer_(ctx, 256) {
     if (scene_.lights.size() > size_t(kMaxLights))
         throw SceneError(scene_.origin + ": lights: at most " + std::to_string(kMaxLights) + " lights are supported");
     const SceneBounds bounds = scene_bounds(stats_);
@@ -156,6 +181,7 @@ Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
         {4, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},
         {5, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, uint32_t(kMaxLights)},
         {7, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, uint32_t(kMaxLevels)},
+        {8, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, uint32_t(kSurfaceAttachments)},
     };
     p->mesh_set = gpu::make_descriptor_set_layout(ctx, mesh_bindings_desc);
     const gpu::DescriptorBinding post_bindings_desc[] = {
@@ -173,7 +199,8 @@ Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
     p->linear_border = gpu::make_sampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER);
     p->nearest_clamp = gpu::make_sampler(ctx, VK_FILTER_NEAREST, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE);
     p->shadow_compare = gpu::make_sampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER, true);
-    p->linear_repeat = gpu::make_sampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_REPEAT);
+    // Material textures: trilinear over their mip chains (a distant head does not alias its maps).
+    p->linear_repeat = gpu::make_sampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_REPEAT, false, true);
 
     const uint8_t white[4] = {255, 255, 255, 255};
     p->white = std::make_unique<gpu::Image>(ctx, gpu::ImageDesc{"white", VK_FORMAT_R8G8B8A8_UNORM, 1, 1,
@@ -203,11 +230,17 @@ Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
         g->index_count = uint32_t(m.indices.size());
         auto upload = [&](const std::optional<Image8>& img, bool srgb) -> std::unique_ptr<gpu::Image> {
             if (!img) return nullptr;
-            texture_bytes_ += img->rgba.size();
+            const VkFormat format = srgb ? VK_FORMAT_R8G8B8A8_SRGB : VK_FORMAT_R8G8B8A8_UNORM;
+            // Full mip chain, made on upload by blits (one level where the format cannot be blitted).
+            const uint32_t levels = gpu::can_blit_mipmaps(ctx, format)
+                                        ? gpu::full_mip_levels(uint32_t(img->width), uint32_t(img->height))
+                                        : 1;
+            texture_bytes_ += levels > 1 ? img->rgba.size() / 3 * 4 : img->rgba.size();  // the chain adds <= 1/3
             auto out = std::make_unique<gpu::Image>(
-                ctx, gpu::ImageDesc{img->origin, srgb ? VK_FORMAT_R8G8B8A8_SRGB : VK_FORMAT_R8G8B8A8_UNORM,
-                                    uint32_t(img->width), uint32_t(img->height),
-                                    VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT});
+                ctx, gpu::ImageDesc{img->origin, format, uint32_t(img->width), uint32_t(img->height),
+                                    VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
+                                        VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                                    levels});
             gpu::upload_image(ctx, *out, img->rgba.data(), img->rgba.size());
             return out;
         };
@@ -244,6 +277,10 @@ uint64_t memory_budget(const gpu::Context& ctx) {
 // what would only crawl (shadow maps beyond kMaxShadowMapBytes), with one line naming the limit.
 void Renderer::check_device_limits() {
     const uint32_t max_side = ctx_.properties().limits.maxImageDimension2D;
+    if (ctx_.properties().limits.maxColorAttachments < uint32_t(kSurfaceAttachments))
+        throw SceneError("the device (" + ctx_.device_name() + ") has " +
+                         std::to_string(ctx_.properties().limits.maxColorAttachments) + " colour attachments, the surface bake needs " +
+                         std::to_string(kSurfaceAttachments));
     for (size_t i = 0; i < scene_.objects.size(); ++i) {
         const Object& o = scene_.objects[i];
         for (size_t k = 0; k < i; ++k)  // image names in the plan carry the object's name
@@ -259,7 +296,7 @@ void Renderer::check_device_limits() {
     uint64_t textures = 0;  // RGBA8, uploaded by the constructor right after this check
     for (const Object& o : scene_.objects)
         for (const auto* img : {&o.material.albedo_texture, &o.material.normal_texture, &o.material.specular_texture})
-            if (*img) textures += uint64_t((*img)->width) * uint64_t((*img)->height) * 4;
+            if (*img) textures += uint64_t((*img)->width) * uint64_t((*img)->height) * 4 / 3 * 4;  // RGBA8 + mip chain
     const uint64_t budget = memory_budget(ctx_);
     if (textures > budget)
         throw SceneError(scene_.origin + ": textures need " + mib_str(textures) + " of GPU memory, more than the limit of " +
@@ -292,10 +329,7 @@ void Renderer::check_frame_memory(const FramePlan& plan) const {
                                        ", larger than the device's limit of " + std::to_string(max_side) + " (" +
                                        ctx_.device_name() + ")",
                                    VK_ERROR_FORMAT_NOT_SUPPORTED);
-        for (const auto& w : pass.writes) {
-            const size_t bpp = w == "ldr" ? 4 : (w == "depth" || w.rfind("shadow-map", 0) == 0) ? 4 : 8;
-            bytes[w] = uint64_t(pass.width) * pass.height * bpp;
-        }
+        for (const auto& w : pass.writes) bytes[w] = uint64_t(pass.width) * pass.height * gpu::bytes_per_pixel(format_of(w));
     }
     uint64_t total = texture_bytes_ + uint64_t(plan.options.width) * plan.options.height * 4;  // + read-back staging
     for (const auto& [name, b] : bytes) total += b;
@@ -312,7 +346,25 @@ Renderer::~Renderer() {
 }
 
 FramePlan Renderer::plan(const RenderOptions& options) const {
-    return make_frame_plan(scene_, stats_, options, PlanState{stretch_ready_});
+    PlanState state{stretch_ready_, surface_size_, {}};
+    // A shadow map is kept while what it was drawn from is unchanged: the light's matrix and map
+    // size (the casters' meshes and model matrices are fixed for the renderer's life; deforming
+    // meshes count as moved every frame).
+    const bool casters_static =
+        std::all_of(scene_.objects.begin(), scene_.objects.end(), [](const Object& o) { return o.is_static; });
+    const SceneBounds b = scene_bounds(stats_);
+    for (int l = 0; l < int(scene_.lights.size()); ++l) {
+        bool ready = false;
+        if (casters_static && l < int(shadow_drawn_.size()) && shadow_drawn_[l].valid && scene_.lights[l].cast_shadows) {
+            try {
+                ready = shadow_drawn_[l].light_clip == light_matrix(scene_.lights[l], b, l).first &&
+                        shadow_drawn_[l].size == scene_.lights[l].shadow_map_size;
+            } catch (const SceneError&) {  // a light moved inside the bounds: record() reports it
+            }
+        }
+        state.shadow_ready.push_back(ready);
+    }
+    return make_frame_plan(scene_, stats_, options, state);
 }
 
 gpu::Image& Renderer::ensure_image(const std::string& name, VkFormat format, uint32_t w, uint32_t h) {
@@ -425,6 +477,10 @@ VkDescriptorSet Renderer::object_set(const FramePlan& plan, int oi, bool with_le
                                                                 : image(irradiance_name(obj)).view();
         gpu::write_image(ctx_, set, 7, k, v, P.linear_border);
     }
+    // The baked surface (read with texelFetch), where this frame's plan has one for the object.
+    const bool surface = op.texture_space && images_.count(surface_name(obj, 0));
+    for (int a = 0; a < kSurfaceAttachments; ++a)
+        gpu::write_image(ctx_, set, 8, a, surface ? image(surface_name(obj, a)).view() : P.black->view(), P.nearest_clamp);
     return set;
 }
 
@@ -450,17 +506,20 @@ void Renderer::record(VkCommandBuffer cmd, const FramePlan& plan) {
     check_frame_memory(plan);
     // Create every image the plan writes, at the size the pass runs.
     for (const auto& pass : plan.passes)
-        for (const auto& w : pass.writes) {
-            VkFormat f = w == "ldr" ? kLdrFormat : (w == "depth" || w.rfind("shadow-map", 0) == 0) ? kDepthFormat : kColorFormat;
-            ensure_image(w, f, pass.width, pass.height);
-        }
+        for (const auto& w : pass.writes) ensure_image(w, format_of(w), pass.width, pass.height);
     timer_.begin_frame(cmd);
     uint32_t tap_block = 0;
     for (const auto& pass : plan.passes) {
         // Barriers from the declared reads and writes.
-        for (const auto& r : pass.reads)
-            image(r).transition(cmd, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
-                                VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
+        for (const auto& r : pass.reads) {
+            if (starts_with(r, "surface-mask"))  // read by the depth test, as an attachment
+                image(r).transition(cmd, VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
+                                    VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT,
+                                    VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT);
+            else
+                image(r).transition(cmd, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+                                    VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
+        }
         for (const auto& w : pass.writes) {
             gpu::Image& img = image(w);
             if (img.is_depth())
@@ -559,7 +618,7 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
                 d.depth_bias = true;
                 return d;
             });
-            begin_rendering(cmd, nullptr, &depth, {});
+            begin_rendering(cmd, {}, &depth, {});
             vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
             for (int oi = 0; oi < int(scene_.objects.size()); ++oi) {
                 const glm::mat4 m = light_clip * scene_.objects[oi].model;
@@ -567,6 +626,55 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
                                    sizeof(m), &m);
                 draw_object(oi);
             }
+            vkCmdEndRendering(cmd);
+            shadow_pending_.push_back({pass.light, {true, light_clip, scene_.lights[pass.light].shadow_map_size}});
+            break;
+        }
+        case PassKind::Surface: {
+            const int oi = pass.object;
+            std::vector<gpu::Image*> targets;
+            for (int a = 0; a < kSurfaceAttachments; ++a) targets.push_back(&image(pass.writes[a]));
+            gpu::Image& mask = image(surface_mask_name(scene_.objects[oi]));
+            VkPipeline pipe = pipeline_for("surface", [&] {
+                auto d = mesh_desc(spv(surface_vert_spv), spv(surface_frag_spv), {}, kSurfaceFormat, false);
+                d.color_formats.assign(kSurfaceAttachments, kSurfaceFormat);
+                // Depth 0 where a chart covers the texel (cleared to 1 elsewhere); every triangle
+                // passes (no culling, <=), so the last one drawn wins, as in the rasterised pass.
+                d.depth_format = kDepthFormat;
+                d.depth_test = true;
+                return d;
+            });
+            begin_rendering(cmd, {targets[0], targets[1], targets[2], targets[3], targets[4]}, &mask, transparent);
+            vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
+            draw_object(oi);
+            vkCmdEndRendering(cmd);
+            surface_pending_.push_back({oi, pass.width});
+            break;
+        }
+        case PassKind::IrradianceAtlas: {
+            const int oi = pass.object;
+            gpu::Image& target = image(pass.writes[0]);
+            gpu::Image& mask = image(surface_mask_name(scene_.objects[oi]));
+            auto sc = mesh_spec(oi, false, 0);
+            VkPipeline pipe = pipeline_for("irradiance-atlas" + spec_key(sc), [&] {
+                gpu::GraphicsPipelineDesc d;
+                d.vertex_spirv = spv(fullscreen_vert_spv);
+                d.fragment_spirv = spv(irradiance_atlas_frag_spv);
+                d.specialization = sc;
+                d.layout = P.mesh_layout;
+                d.color_formats = {kColorFormat};
+                // Only texels the bake covered (mask 0 = the full-screen triangle's depth) are shaded.
+                d.depth_format = kDepthFormat;
+                d.depth_test = true;
+                d.depth_write = false;
+                d.depth_compare = VK_COMPARE_OP_EQUAL;
+                return d;
+            });
+            VkDescriptorSet set = object_set(plan, oi, false);
+            begin_rendering(cmd, {&target}, &mask, transparent, true);
+            vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
+            vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, P.mesh_layout, 0, 1, &set, 0, nullptr);
+            vkCmdDraw(cmd, 3, 1, 0, 0);
             vkCmdEndRendering(cmd);
             break;
         }
@@ -583,7 +691,7 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
                 return mesh_desc(spv(mesh_uv_vert_spv), fs, sc, kColorFormat, false);
             });
             VkDescriptorSet set = object_set(plan, oi, exitance);
-            begin_rendering(cmd, &target, nullptr, transparent);
+            begin_rendering(cmd, {&target}, nullptr, transparent);
             vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
             vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, P.mesh_layout, 0, 1, &set, 0, nullptr);
             const glm::vec4 push(float(pass.width), float(pass.height), 0, 0);
@@ -633,7 +741,7 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
                 set = post_set(image(pass.reads[0]).view(), P.linear_border, image(pass.reads[1]).view(), tap_block);
                 ++tap_block;
             }
-            begin_rendering(cmd, &target, nullptr, transparent);
+            begin_rendering(cmd, {&target}, nullptr, transparent);
             draw_post(pipe, set, push);
             vkCmdEndRendering(cmd);
             break;
@@ -642,7 +750,7 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
             gpu::Image& hdr = image("hdr");
             gpu::Image& depth = image("depth");
             const glm::vec3 bg = scene_.background;
-            begin_rendering(cmd, &hdr, &depth, {{bg.r, bg.g, bg.b, 1.0f}});
+            begin_rendering(cmd, {&hdr}, &depth, {{bg.r, bg.g, bg.b, 1.0f}});
             for (int oi = 0; oi < int(scene_.objects.size()); ++oi) {
                 const ObjectPlan& op = plan.objects[oi];
                 auto sc = mesh_spec(oi, op.texture_space, op.camera_level_count());
@@ -664,7 +772,7 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
             PostPush push{};
             push.target_size = glm::vec2(float(pass.width), float(pass.height));
             push.exposure = plan.options.exposure;
-            begin_rendering(cmd, &ldr, nullptr, transparent);
+            begin_rendering(cmd, {&ldr}, nullptr, transparent);
             draw_post(pipe, set, push);
             vkCmdEndRendering(cmd);
             break;
@@ -675,6 +783,10 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
 FrameResult Renderer::finish_frame(const FramePlan&) {
     for (int oi : stretch_ready_pending_) stretch_ready_[oi] = true;
     stretch_ready_pending_.clear();
+    for (auto [oi, size] : surface_pending_) surface_size_[oi] = size;
+    surface_pending_.clear();
+    for (const auto& [l, drawn] : shadow_pending_) shadow_drawn_[l] = drawn;
+    shadow_pending_.clear();
     FrameResult r;
     for (auto& [name, ms] : timer_.results()) r.timings.push_back({name, ms});
     r.frame_ms = timer_.frame_ms();

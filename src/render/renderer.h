@@ -81,6 +81,16 @@ private:
     std::vector<ObjectStats> stats_;
     std::vector<bool> stretch_ready_;
     std::vector<int> stretch_ready_pending_;  // stretch maps recorded this frame
+    std::vector<uint32_t> surface_size_;       // per object: side of its baked surface atlas (0: none)
+    std::vector<std::pair<int, uint32_t>> surface_pending_;  // surface atlases recorded this frame
+    // What each light's shadow map was last drawn from (plan(): kept while unchanged).
+    struct ShadowDrawn {
+        bool valid = false;
+        glm::mat4 light_clip{1.0f};
+        int size = 0;
+    };
+    std::vector<ShadowDrawn> shadow_drawn_;
+    std::vector<std::pair<int, ShadowDrawn>> shadow_pending_;  // shadow maps recorded this frame
     std::vector<glm::mat4> light_clip_;        // world -> light clip, per light, set by update_uniforms
     std::vector<float> diffuse_fresnel_;       // F_dr(eta) per object: fixed with the scene
     std::vector<std::array<glm::vec4, 16>> exit_factor_;  // kExitBins (gpu_types.h)  // sss::exit_radiance_factor table per object
