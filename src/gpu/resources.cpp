@@ -164,7 +164,8 @@ void upload_image(const Context& ctx, Image& image, const void* pixels, size_t b
     Buffer staging(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
     staging.write(pixels, bytes);
     ctx.submit_and_wait([&](VkCommandBuffer cmd) {
-        image.transition(cmd, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_COPY_BIT,
+        // All transfer stages: the mip chain's blits write the other levels after this transition.
+        image.transition(cmd, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
                          VK_ACCESS_2_TRANSFER_WRITE_BIT);
         VkBufferImageCopy region{};
         region.imageSubresource = {image.aspect(), 0, 0, 1};

@@ -810,6 +810,8 @@ ImageRgba32f Renderer::read_resource(const std::string& name) {
     if (f == kColorFormat) {
         const uint16_t* h = reinterpret_cast<const uint16_t*>(bytes.data());
         for (size_t i = 0; i < n * 4; ++i) out.rgba[i] = glm::unpackHalf1x16(h[i]);
+    } else if (f == kSurfaceFormat) {
+        std::memcpy(out.rgba.data(), bytes.data(), n * 4 * sizeof(float));
     } else if (f == kDepthFormat) {
         const float* d = reinterpret_cast<const float*>(bytes.data());
         for (size_t i = 0; i < n; ++i) out.rgba[4 * i] = out.rgba[4 * i + 1] = out.rgba[4 * i + 2] = d[i], out.rgba[4 * i + 3] = 1;

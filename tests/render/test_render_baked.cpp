@@ -216,7 +216,7 @@ TEST_F(GpuTest, MaterialTexturesAreMipmapped) {
             lo = std::min(lo, v), hi = std::max(hi, v);
         }
     std::printf("striped albedo through the mip chain: irradiance %.5f .. %.5f, expected %.5f\n", lo, hi, expected);
-    // 8-bit sRGB levels: 0.5 is stored as 188/255 (0.503 in linear).
+    // 8-bit sRGB levels: 0.5 is stored as 187 or 188 / 255 (0.497 or 0.503 in linear).
     EXPECT_NEAR(lo / expected, 1.0, 0.01);
     EXPECT_NEAR(hi / expected, 1.0, 0.01);
 }
