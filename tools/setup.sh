@@ -6,7 +6,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools glslang-tools
   libglfw3-dev libglm-dev libtinygltf-dev libopenimageio-dev openimageio-tools
-  libgtest-dev nlohmann-json3-dev libcli11-dev libeigen3-dev libtbb-dev libembree-dev
+  libpng-dev libgtest-dev nlohmann-json3-dev libcli11-dev libeigen3-dev libtbb-dev libembree-dev
   libimgui-dev xvfb xauth python3 python3-matplotlib python3-numpy
   clang-14 libclang-rt-14-dev   # tools/test.sh --sanitize, tools/fuzz.sh (ASan, UBSan, libFuzzer)
 )

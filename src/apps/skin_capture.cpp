@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
     if (const auto rc = cli::parse(app, argc, argv, "skin-capture")) return *rc;
 
     try {
+        cli::ProgressNotice progress("skin-capture");
         render::RenderOptions options;
         std::tie(options.width, options.height) = cli::parse_size(size, "--size");
         options.method = method == "off" ? render::Method::Off : render::Method::TextureSpace;
@@ -72,7 +73,9 @@ int main(int argc, char** argv) {
         options.floor_pass = floor;
         options.exitance_pass = !dump_dir.empty();
 
+        progress.stage("loading the scene");
         const scene::Scene scene = scene_path.empty() ? scene::default_scene() : scene::load_scene_file(scene_path);
+        progress.stage("preparing the GPU scene");
         gpu::ContextOptions co;
         co.validation = validation;
         co.device = device;
@@ -85,6 +88,7 @@ int main(int argc, char** argv) {
         std::vector<double> frame_ms;
         render::FramePlan first_plan;
         for (int f = 0; f < frames; ++f) {
+            progress.stage("rendering frame " + std::to_string(f + 1) + " of " + std::to_string(frames));
             const render::FramePlan plan = renderer.plan(options);
             if (f == 0) {
                 first_plan = plan;
@@ -100,6 +104,7 @@ int main(int argc, char** argv) {
             frame_ms.push_back(r.frame_ms);
         }
 
+        progress.stage("writing the outputs");
         if (!out_png.empty()) scene::write_png(out_png, renderer.read_ldr());
         if (!out_exr.empty()) scene::write_exr(out_exr, renderer.read_hdr());
         if (!dump_dir.empty()) {

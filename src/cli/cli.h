@@ -17,13 +17,17 @@
 // Header-only: programs link only CLI11 (and include src/sss/one_line.h, header-only too).
 #pragma once
 
+#include <chrono>
 #include <charconv>
 #include <cmath>
+#include <condition_variable>
 #include <cstdint>
 #include <cstdio>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <utility>
 
 #include <CLI/CLI.hpp>
@@ -109,5 +113,50 @@ inline std::pair<uint32_t, uint32_t> parse_size(std::string_view s, std::string_
     if (!w || !h) return fail();
     return {uint32_t(*w), uint32_t(*h)};
 }
+
+// Long work shows progress. While a program runs, a watcher prints one line on stderr every
+// `every` seconds, "<program>: still <stage> (<elapsed> s)", naming the stage the program set last
+// (e.g. "rendering frame 3 of 8"). Work that ends sooner prints nothing, so quick runs and error
+// exits (the tests time those at under 5 s) keep their one line.
+class ProgressNotice {
+public:
+    explicit ProgressNotice(std::string program, std::chrono::milliseconds every = std::chrono::seconds(10))
+        : program_(std::move(program)), every_(every), start_(std::chrono::steady_clock::now()),
+          watcher_([this] { watch(); }) {}
+    ~ProgressNotice() {
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            done_ = true;
+        }
+        wake_.notify_all();
+        watcher_.join();
+    }
+    ProgressNotice(const ProgressNotice&) = delete;
+    ProgressNotice& operator=(const ProgressNotice&) = delete;
+
+    void stage(std::string what) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        stage_ = std::move(what);
+    }
+
+private:
+    void watch() {
+        std::unique_lock<std::mutex> lock(mutex_);
+        while (!wake_.wait_for(lock, every_, [this] { return done_; })) {
+            const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+            std::fprintf(stderr, "%s: still %s (%.0f s)\n", program_.c_str(), stage_.c_str(), s);
+            std::fflush(stderr);
+        }
+    }
+
+    std::string program_;
+    std::chrono::milliseconds every_;
+    std::chrono::steady_clock::time_point start_;
+    std::mutex mutex_;
+    std::condition_variable wake_;
+    bool done_ = false;
+    std::string stage_ = "starting";
+    std::thread watcher_;  // last: starts once the members above exist
+};
 
 }  // namespace cli

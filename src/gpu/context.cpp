@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include "gpu/check.h"
@@ -107,9 +108,15 @@ void Context::create_instance(const ContextOptions& options) {
     messenger_info.pUserData = this;
 
     // Synchronization validation catches missing or wrong barriers, which core validation does not.
+    // SKIN_SYNC_VALIDATION=0 leaves it out: the sanitizer run does (tools/sanitize/env.sh), because
+    // the layer's synchronization state in 1.3.239 leaks through shared_ptr cycles at device
+    // destruction (Vulkan-ValidationLayers issue #5382), which LeakSanitizer would report; the plain
+    // suite keeps it on.
+    const char* sync_env = std::getenv("SKIN_SYNC_VALIDATION");
+    const bool sync_validation = !(sync_env && std::string(sync_env) == "0");
     VkValidationFeatureEnableEXT enables[] = {VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
     VkValidationFeaturesEXT features{VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
-    features.enabledValidationFeatureCount = 1;
+    features.enabledValidationFeatureCount = sync_validation ? 1 : 0;
     features.pEnabledValidationFeatures = enables;
     features.pNext = &messenger_info;
 

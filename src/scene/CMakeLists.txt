@@ -26,5 +26,5 @@ endif()
 add_library(scene STATIC ${SCENE_SOURCES} ${SCENE_EMBEDDED_CPP})
 target_include_directories(scene PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(scene PUBLIC sss glm::glm nlohmann_json::nlohmann_json
-                      OpenImageIO::OpenImageIO TinyGLTF::TinyGLTF)
+                      OpenImageIO::OpenImageIO PNG::PNG TinyGLTF::TinyGLTF)
 target_compile_definitions(scene PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE)

@@ -3,6 +3,12 @@
 #include "scene/image_io.h"
 
 #include <OpenImageIO/imageio.h>
+#include <png.h>
+
+#include <csetjmp>
+#include <cstring>
+#include <fstream>
+#include <type_traits>
 
 #include "scene/limits.h"
 #include "scene/scene.h"
@@ -27,11 +33,108 @@ void write_rgba(const std::filesystem::path& path, int w, int h, OIIO::TypeDesc 
     if (!out->close()) fail(path, "cannot finish writing image", out->geterror());
 }
 
+void check_decoded_size(const std::filesystem::path& path, int w, int h) {
+    if (w <= 0 || h <= 0) fail(path, "image has no pixels", "");
+    if (w > kMaxTextureSide || h > kMaxTextureSide || uint64_t(w) * uint64_t(h) > kMaxTextureTexels)
+        fail(path, "image is " + std::to_string(w) + "x" + std::to_string(h) + ", more than the limit of " +
+                       std::to_string(kMaxTextureSide) + " texels a side and " + std::to_string(kMaxTextureTexels >> 20) +
+                       " Mi texels", "");
+}
+
+// --- PNG through libpng itself --------------------------------------------------------------------
+// OpenImageIO's PNG reader keeps libpng's default error handler, which prints "libpng error: ..."
+// on stderr before OIIO returns its own error, so a corrupt texture gave two lines. Here libpng
+// gets our handlers: an error becomes the one-line SceneError, warnings (e.g. "known incorrect
+// sRGB profile" on valid files) are dropped. The transforms give what OIIO gives for UINT8 RGBA:
+// palette and grey expanded, 16-bit scaled to 8 (no gamma change), alpha added as opaque.
+struct PngDecode {
+    const std::string* bytes = nullptr;
+    size_t pos = 0;
+    int width = 0, height = 0;
+    std::vector<uint8_t> rgba;
+    std::vector<png_bytep> rows;
+    std::string message;
+};
+
+extern "C" void png_error_to_message(png_structp png, png_const_charp text) {
+    static_cast<PngDecode*>(png_get_error_ptr(png))->message = text ? text : "libpng error";
+    png_longjmp(png, 1);
+}
+
+extern "C" void png_drop_warning(png_structp, png_const_charp) {}
+
+extern "C" void png_read_from_string(png_structp png, png_bytep out, png_size_t n) {
+    auto* d = static_cast<PngDecode*>(png_get_io_ptr(png));
+    if (n > d->bytes->size() - d->pos) png_error(png, "read error: hit end of file");
+    std::memcpy(out, d->bytes->data() + d->pos, n);
+    d->pos += n;
+}
+
+// The libpng calls, behind setjmp. Its frame holds only the two libpng pointers (set before setjmp);
+// everything that changes afterwards lives in `d`, which the caller owns, so longjmp is safe.
+// Returns false with d.message set on any libpng error; d.rgba stays empty when the header's size is
+// over the limits (checked before decoding).
+bool run_libpng(PngDecode& d) {
+    png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &d, png_error_to_message, png_drop_warning);
+    if (!png) {
+        d.message = "libpng could not start";
+        return false;
+    }
+    png_infop info = png_create_info_struct(png);
+    if (setjmp(png_jmpbuf(png))) {
+        png_destroy_read_struct(&png, &info, nullptr);
+        return false;
+    }
+    if (!info) png_error(png, "out of memory");
+    png_set_read_fn(png, &d, png_read_from_string);
+    png_read_info(png, info);
+    d.width = int(png_get_image_width(png, info));
+    d.height = int(png_get_image_height(png, info));
+    if (d.width > 0 && d.height > 0 && d.width <= kMaxTextureSide && d.height <= kMaxTextureSide &&
+        uint64_t(d.width) * uint64_t(d.height) <= kMaxTextureTexels) {
+        png_set_expand(png);  // palette -> RGB, grey below 8 bits -> 8 bits, tRNS -> alpha
+        png_set_scale_16(png);
+        png_set_gray_to_rgb(png);
+        png_set_add_alpha(png, 0xFF, PNG_FILLER_AFTER);
+        png_set_interlace_handling(png);
+        png_read_update_info(png, info);
+        const size_t row = size_t(d.width) * 4;
+        if (png_get_rowbytes(png, info) != row) png_error(png, "unexpected row layout after expansion");
+        d.rgba.resize(row * size_t(d.height));
+        d.rows.resize(size_t(d.height));
+        for (size_t y = 0; y < d.rows.size(); ++y) d.rows[y] = d.rgba.data() + y * row;
+        png_read_image(png, d.rows.data());
+        png_read_end(png, nullptr);
+    }
+    png_destroy_read_struct(&png, &info, nullptr);
+    return true;
+}
+
+std::vector<uint8_t> decode_png_rgba8(const std::filesystem::path& path, const std::string& bytes, int& w, int& h) {
+    PngDecode d;
+    d.bytes = &bytes;
+    if (!run_libpng(d)) fail(path, "cannot decode image", "PNG: " + d.message);
+    w = d.width;
+    h = d.height;
+    check_decoded_size(path, w, h);
+    return std::move(d.rgba);
+}
+
+bool starts_as_png(const std::filesystem::path& path) {
+    std::ifstream f(path, std::ios::binary);
+    unsigned char sig[8] = {};
+    return f.read(reinterpret_cast<char*>(sig), 8) && png_sig_cmp(sig, 0, 8) == 0;
+}
+
 // Reads any image OIIO decodes, converted to `type`, expanded to RGBA (grey -> RGB, alpha = 1).
 template <class T>
 std::vector<T> read_rgba(const std::filesystem::path& path, OIIO::TypeDesc type, T one, int& w, int& h) {
     try {
         sss::check_input_file(path, "image file", kMaxImageFileBytes);
+        if constexpr (std::is_same_v<T, uint8_t>) {
+            if (starts_as_png(path))
+                return decode_png_rgba8(path, sss::read_input_file(path, "image file", kMaxImageFileBytes), w, h);
+        }
     } catch (const sss::Error& e) {
         throw SceneError(e.what());
     }
@@ -44,11 +147,8 @@ std::vector<T> read_rgba(const std::filesystem::path& path, OIIO::TypeDesc type,
     w = spec.width;
     h = spec.height;
     const int nc = spec.nchannels;
-    if (w <= 0 || h <= 0 || nc <= 0) fail(path, "image has no pixels", "");
-    if (w > kMaxTextureSide || h > kMaxTextureSide || uint64_t(w) * uint64_t(h) > kMaxTextureTexels)
-        fail(path, "image is " + std::to_string(w) + "x" + std::to_string(h) + ", more than the limit of " +
-                       std::to_string(kMaxTextureSide) + " texels a side and " + std::to_string(kMaxTextureTexels >> 20) +
-                       " Mi texels", "");
+    if (nc <= 0) fail(path, "image has no pixels", "");
+    check_decoded_size(path, w, h);
     if (nc > 16) fail(path, "image has " + std::to_string(nc) + " channels (at most 16 are read)", "");
     if (spec.depth > 1) fail(path, "volume images are not supported", "");
     std::vector<T> src(size_t(w) * h * nc);

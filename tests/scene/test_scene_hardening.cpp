@@ -5,12 +5,14 @@
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <OpenImageIO/imageio.h>
 
 #include "scene/image_io.h"
 #include "scene/limits.h"
@@ -333,4 +335,87 @@ TEST(SceneHardening, NewlinesInFileTextStayOnOneLine) {
                                    {"name": "a\nb", "mesh": {"procedural": "sphere"}}]})", ".", "scene.json");
     }, {"\"a; b\" is already used"});
     EXPECT_EQ(std::string(sss::Error("x\ny\n").what()), "x; y");
+}
+
+// --- PNG decoding: libpng with the project's handlers ------------------------------------------------
+
+namespace {
+
+std::string read_bytes(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// Writes a w x h image with `channels` channels of `type` through OpenImageIO (an independent PNG
+// writer), a smooth pattern so the zlib stream is not trivial.
+void write_oiio_png(const fs::path& p, int w, int h, int channels, OIIO::TypeDesc type) {
+    std::vector<uint16_t> v(size_t(w) * h * channels);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int c = 0; c < channels; ++c)
+                v[(size_t(y) * w + x) * channels + c] = uint16_t((x * 4099 + y * 1031 + c * 20011) % 65536);
+    auto out = OIIO::ImageOutput::create(p.string());
+    ASSERT_TRUE(out);
+    OIIO::ImageSpec spec(w, h, channels, type);
+    spec.attribute("oiio:UnassociatedAlpha", 1);  // straight alpha, stored as given
+    ASSERT_TRUE(out->open(p.string(), spec));
+    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT16, v.data()));
+    out->close();
+}
+
+}  // namespace
+
+TEST(InputFiles, CorruptPngIsOneLineAndLibpngPrintsNothing) {
+    const auto dir = scene_test::temp_dir("corrupt-png");
+    write_oiio_png(dir / "good.png", 64, 48, 4, OIIO::TypeDesc::UINT8);
+    const std::string good = read_bytes(dir / "good.png");
+    const size_t idat = good.find("IDAT");
+    ASSERT_NE(idat, std::string::npos);
+    std::string truncated = good.substr(0, good.size() / 2);
+    std::string bad_crc = good;
+    bad_crc[idat + 4 + 10] ^= 0x5A;  // inside IDAT's data: the chunk's CRC no longer matches
+    std::string bad_ihdr = good;
+    bad_ihdr[12] ^= 0x01;  // the first chunk is no longer IHDR
+    const std::pair<const char*, const std::string*> cases[] = {
+        {"truncated.png", &truncated}, {"bad-crc.png", &bad_crc}, {"bad-ihdr.png", &bad_ihdr}};
+    for (const auto& [name, bytes] : cases) {
+        SCOPED_TRACE(name);
+        scene_test::write_text(dir / name, *bytes);
+        testing::internal::CaptureStderr();
+        expect_refused([&] { scene::load_image8(dir / name, true); }, {name, "cannot decode image", "PNG"});
+        EXPECT_EQ(testing::internal::GetCapturedStderr(), "") << "libpng must not print its own line";
+    }
+}
+
+TEST(InputFiles, PngDecodingMatchesOpenImageIO) {
+    // Grey, grey + alpha, RGB, RGBA, and 16-bit RGB (scaled to 8 bits, no gamma change): the texture
+    // loader's libpng path against OpenImageIO's decoding of the same file, expanded to RGBA.
+    const auto dir = scene_test::temp_dir("png-formats");
+    struct Case { const char* name; int channels; OIIO::TypeDesc type; int tolerance; };
+    const Case cases[] = {{"grey.png", 1, OIIO::TypeDesc::UINT8, 0},  {"grey-alpha.png", 2, OIIO::TypeDesc::UINT8, 0},
+                          {"rgb.png", 3, OIIO::TypeDesc::UINT8, 0},   {"rgba.png", 4, OIIO::TypeDesc::UINT8, 0},
+                          {"rgb16.png", 3, OIIO::TypeDesc::UINT16, 1}};
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.name);
+        const fs::path p = dir / c.name;
+        write_oiio_png(p, 37, 23, c.channels, c.type);
+        const scene::Image8 ours = scene::load_image8(p, true);
+        OIIO::ImageSpec config;
+        config.attribute("oiio:UnassociatedAlpha", 1);
+        auto in = OIIO::ImageInput::open(p.string(), &config);
+        ASSERT_TRUE(in);
+        ASSERT_EQ(in->spec().nchannels, c.channels);
+        std::vector<uint8_t> ref(size_t(37) * 23 * c.channels);
+        ASSERT_TRUE(in->read_image(0, 0, 0, c.channels, OIIO::TypeDesc::UINT8, ref.data()));
+        ASSERT_EQ(ours.width, 37);
+        ASSERT_EQ(ours.height, 23);
+        int worst = 0;
+        for (size_t px = 0; px < size_t(37) * 23; ++px) {
+            const uint8_t* s = &ref[px * c.channels];
+            const uint8_t expect[4] = {s[0], c.channels >= 3 ? s[1] : s[0], c.channels >= 3 ? s[2] : s[0],
+                                       uint8_t(c.channels == 4 ? s[3] : c.channels == 2 ? s[1] : 255)};
+            for (int k = 0; k < 4; ++k) worst = std::max(worst, std::abs(int(ours.rgba[px * 4 + k]) - int(expect[k])));
+        }
+        EXPECT_LE(worst, c.tolerance);
+    }
 }

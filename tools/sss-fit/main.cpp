@@ -317,6 +317,8 @@ int main(int argc, char** argv) {
 
     try {
         if (lst->parsed()) return cmd_list();
+        cli::ProgressNotice progress("sss-fit");
+        for (const CLI::App* sub : app.get_subcommands()) progress.stage("running '" + sub->get_name() + "'");
 
         if (fit->parsed()) {
             if (optK->count() == 0 && optT->count() == 0) throw Error("gaussians: give --gaussians K or --tolerance E");
