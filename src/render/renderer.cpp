@@ -353,16 +353,19 @@ FramePlan Renderer::plan(const RenderOptions& options) const {
     const bool casters_static =
         std::all_of(scene_.objects.begin(), scene_.objects.end(), [](const Object& o) { return o.is_static; });
     const SceneBounds b = scene_bounds(stats_);
+    int slot = 0;  // the plan gives shadow-map slots to the shadowed lights in order
     for (int l = 0; l < int(scene_.lights.size()); ++l) {
         bool ready = false;
-        if (casters_static && l < int(shadow_drawn_.size()) && shadow_drawn_[l].valid && scene_.lights[l].cast_shadows) {
+        const ShadowDrawn& d = shadow_drawn_.at(l);
+        if (casters_static && d.valid && scene_.lights[l].cast_shadows) {
             try {
-                ready = shadow_drawn_[l].light_clip == light_matrix(scene_.lights[l], b, l).first &&
-                        shadow_drawn_[l].size == scene_.lights[l].shadow_map_size;
+                ready = d.light_clip == light_matrix(scene_.lights[l], b, l).first &&
+                        d.size == scene_.lights[l].shadow_map_size && d.slot == slot;
             } catch (const SceneError&) {  // a light moved inside the bounds: record() reports it
             }
         }
         state.shadow_ready.push_back(ready);
+        if (scene_.lights[l].cast_shadows) ++slot;
     }
     return make_frame_plan(scene_, stats_, options, state);
 }
@@ -627,7 +630,9 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
                 draw_object(oi);
             }
             vkCmdEndRendering(cmd);
-            shadow_pending_.push_back({pass.light, {true, light_clip, scene_.lights[pass.light].shadow_map_size}});
+            shadow_pending_.push_back({pass.light, {true, light_clip, scene_.lights[pass.light].shadow_map_size,
+                                                    int(std::find(plan.shadowed_lights.begin(), plan.shadowed_lights.end(), pass.light) -
+                                                        plan.shadowed_lights.begin())}});
             break;
         }
         case PassKind::Surface: {

@@ -88,6 +88,7 @@ private:
         bool valid = false;
         glm::mat4 light_clip{1.0f};
         int size = 0;
+        int slot = -1;  // the shadow-map image it was drawn into
     };
     std::vector<ShadowDrawn> shadow_drawn_;
     std::vector<std::pair<int, ShadowDrawn>> shadow_pending_;  // shadow maps recorded this frame

@@ -166,6 +166,30 @@ TEST_F(GpuTest, BakeAndShadowMapsAreKeptUntilSomethingMoves) {
     ASSERT_EQ(img_moved.rgba.size(), img_fresh.rgba.size());
     for (size_t i = 0; i < img_moved.rgba.size(); ++i) ASSERT_EQ(img_moved.rgba[i], img_fresh.rgba[i]) << "element " << i;
 
+    // A second shadowed light gets its own map and keeps the first's; when the first stops
+    // casting, the second's map moves to slot 0 and is drawn again there.
+    auto fill = scene.lights[1];
+    ASSERT_FALSE(fill.cast_shadows) << "fixture: the fill light casts no shadows";
+    fill.cast_shadows = true;
+    r.set_light(1, fill);
+    const auto two = r.plan(o);
+    EXPECT_FALSE(has_pass(two, "shadow[0]"));
+    EXPECT_TRUE(has_pass(two, "shadow[1]"));
+    r.render(two);
+    light.cast_shadows = false;
+    r.set_light(0, light);
+    const auto second_only = r.plan(o);
+    EXPECT_TRUE(has_pass(second_only, "shadow[1]"));
+    r.render(second_only);
+    const auto img_slot = r.read_hdr();
+    scene_moved.lights[0] = light;
+    scene_moved.lights[1] = fill;
+    render::Renderer fresh2(context(), scene_moved);
+    fresh2.render(fresh2.plan(o));
+    const auto img_fresh2 = fresh2.read_hdr();
+    ASSERT_EQ(img_slot.rgba.size(), img_fresh2.rgba.size());
+    for (size_t i = 0; i < img_slot.rgba.size(); ++i) ASSERT_EQ(img_slot.rgba[i], img_fresh2.rgba[i]) << "element " << i;
+
     // Deforming mesh: rasterised irradiance with the reason, shadow map every frame.
     auto deforming = scene;
     deforming.objects[0].is_static = false;
