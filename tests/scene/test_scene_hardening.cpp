@@ -378,9 +378,10 @@ TEST(InputFiles, CorruptPngIsOneLineAndLibpngPrintsNothing) {
     bad_ihdr[12] ^= 0x01;  // the first chunk is no longer IHDR
     const std::pair<const char*, const std::string*> cases[] = {
         {"truncated.png", &truncated}, {"bad-crc.png", &bad_crc}, {"bad-ihdr.png", &bad_ihdr}};
-    for (const auto& [name, bytes] : cases) {
+    for (const auto& c : cases) {
+        const std::string name = c.first;  // not a structured binding: clang 14 cannot capture those
         SCOPED_TRACE(name);
-        scene_test::write_text(dir / name, *bytes);
+        scene_test::write_text(dir / name, *c.second);
         testing::internal::CaptureStderr();
         expect_refused([&] { scene::load_image8(dir / name, true); }, {name, "cannot decode image", "PNG"});
         EXPECT_EQ(testing::internal::GetCapturedStderr(), "") << "libpng must not print its own line";
