@@ -65,7 +65,7 @@ layout(set = 0, binding = 4) uniform sampler2D specular_tex;
 layout(set = 0, binding = 5) uniform sampler2DShadow shadow_maps[MAX_LIGHTS];
 layout(set = 0, binding = 6) uniform sampler2D shadow_depth[MAX_LIGHTS];  // the same maps, depth values
 layout(set = 0, binding = 7) uniform sampler2D level_tex[MAX_LEVELS];
-layout(set = 0, binding = 8) uniform sampler2D transmitted_tex;  // transmission pass output
+layout(set = 0, binding = 9) uniform sampler2D transmitted_tex;  // transmission pass output
 
 // Unpolarised Fresnel reflectance of a smooth dielectric, light arriving from outside
 // (same formula as sss::fresnel_dielectric).

@@ -38,7 +38,8 @@ int main(int argc, char** argv) {
         transmission = "auto";
     uint32_t irradiance_size = 0;
     int bench = 0;
-    bool explain = false, json = false, validation = false, no_stretch = false, no_specular = false, floor = false;
+    bool explain = false, json = false, validation = false, no_stretch = false, no_specular = false, floor = false,
+         no_baked = false;
     float exposure = 1.0f;
     app.add_option("--scene", scene_path, "scene JSON (default: the embedded default scene)");
     app.add_option("--out", out_png, "PNG output (sRGB, tone-mapped)");
@@ -58,11 +59,14 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_flag("--no-stretch-correction", no_stretch, "blur with one constant mm-per-uv (for comparison)");
     app.add_flag("--no-specular", no_specular, "leave out the specular layer");
+    app.add_flag("--no-baked-surface", no_baked,
+                 "rasterise static meshes into the irradiance atlas every frame instead of baking their surface once (for comparison)");
     app.add_option("--exposure", exposure, "exposure multiplier before tone mapping")->check(cli::PositiveFinite)->capture_default_str();
     app.add_flag("--bench-floor", floor, "add a texelFetch copy of the irradiance texture (benchmark floor)");
     if (const auto rc = cli::parse(app, argc, argv, "skin-capture")) return *rc;
 
     try {
+        cli::ProgressNotice progress("skin-capture");
         render::RenderOptions options;
         std::tie(options.width, options.height) = cli::parse_size(size, "--size");
         options.method = method == "off" ? render::Method::Off : render::Method::TextureSpace;
@@ -75,11 +79,14 @@ int main(int argc, char** argv) {
                                : transmission == "off" ? render::Transmission::Off
                                                        : render::Transmission::Auto;
         options.specular = !no_specular;
+        options.baked_surface = !no_baked;
         options.exposure = exposure;
         options.floor_pass = floor;
         options.exitance_pass = !dump_dir.empty();
 
+        progress.stage("loading the scene");
         const scene::Scene scene = scene_path.empty() ? scene::default_scene() : scene::load_scene_file(scene_path);
+        progress.stage("preparing the GPU scene");
         gpu::ContextOptions co;
         co.validation = validation;
         co.device = device;
@@ -92,6 +99,7 @@ int main(int argc, char** argv) {
         std::vector<double> frame_ms;
         render::FramePlan first_plan;
         for (int f = 0; f < frames; ++f) {
+            progress.stage("rendering frame " + std::to_string(f + 1) + " of " + std::to_string(frames));
             const render::FramePlan plan = renderer.plan(options);
             if (f == 0) {
                 first_plan = plan;
@@ -107,6 +115,7 @@ int main(int argc, char** argv) {
             frame_ms.push_back(r.frame_ms);
         }
 
+        progress.stage("writing the outputs");
         if (!out_png.empty()) scene::write_png(out_png, renderer.read_ldr());
         if (!out_exr.empty()) scene::write_exr(out_exr, renderer.read_hdr());
         if (!dump_dir.empty()) {

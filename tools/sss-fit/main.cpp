@@ -347,6 +347,8 @@ int main(int argc, char** argv) {
 
     try {
         if (lst->parsed()) return cmd_list();
+        cli::ProgressNotice progress("sss-fit");
+        for (const CLI::App* sub : app.get_subcommands()) progress.stage("running '" + sub->get_name() + "'");
         if (trn->parsed()) {
             DiffusionProfile p = load_profile(trn_in);
             const auto medium = profile_medium(p, ModelKind::Multipole, trn_in);
