@@ -363,8 +363,15 @@ TEST(Photon, ErrorsAreOneLineNamingTheProblem) {
         PhotonOptions o;
         o.time_limit_s = 1e-9;  // spent while setting up
         expect_one_line_naming(error_of(sh, o), {"time limit", "too short", "no photon"});
-        o.time_limit_s = 1e-4;  // the first 1024 photons take milliseconds
-        expect_one_line_naming(error_of(sh, o), {"time limit", "too short", "first 1024 photons"});
+        // A limit past the set-up but inside the first batch (1024 photons per emitter take
+        // milliseconds). The set-up's own time varies with the machine (0.3 ms under the sanitizers),
+        // so the limit doubles from 0.1 ms until the set-up fits in it.
+        std::string message;
+        for (o.time_limit_s = 1e-4; o.time_limit_s < 0.1; o.time_limit_s *= 2) {
+            message = error_of(sh, o);
+            if (message.find("setting up took") == std::string::npos) break;
+        }
+        expect_one_line_naming(message, {"time limit", "too short", "first 1024 photons"});
         o = {};
         o.photons_per_light = 0;
         expect_one_line_naming(error_of(sh, o), {"photons"});
