@@ -58,19 +58,26 @@ std::string key(const std::string& scene, const std::string& method, const std::
 }
 
 // The quick sweep, written out: GPU texture-space at K in {6, 1} x irradiance {plan, 256}, the
-// 2 % level budget, stretch correction off, local diffuse; hierarchical at eps 0.05. The slab's
+// 2 % level budget, stretch correction off, transmission off, local diffuse (each against brute,
+// and against photon tracing where it ran); hierarchical at eps 0.05. The slab's
 // marble and the bust's skin1 profiles name their medium, so both have the dipole profile against
 // brute, and, where photon tracing ran (the slab), brute and dipole against photon; the sphere's
 // published GPU Gems 3 Gaussians have none (skipped, with the reason).
 std::set<std::string> expected_rows(const std::set<std::string>& photon_scenes) {
     std::set<std::string> s;
     for (const std::string scene : {"slab-edge", "sphere", "bust"}) {
-        for (const std::string k : {"6", "1"})
-            for (const std::string irr : {"plan", "256"})
-                s.insert(key(scene, "texture", "K=" + k + " irr=" + irr + " budget=0.5% stretch=on", "brute"));
-        s.insert(key(scene, "texture", "K=6 irr=plan budget=2% stretch=on", "brute"));
-        s.insert(key(scene, "texture", "K=6 irr=plan budget=0.5% stretch=off", "brute"));
-        s.insert(key(scene, "off", "-", "brute"));
+        // GPU settings against brute, and against photon tracing where it ran.
+        std::vector<std::string> against{"brute"};
+        if (photon_scenes.count(scene)) against.push_back("photon");
+        for (const auto& a : against) {
+            for (const std::string k : {"6", "1"})
+                for (const std::string irr : {"plan", "256"})
+                    s.insert(key(scene, "texture", "K=" + k + " irr=" + irr + " budget=0.5% stretch=on transmission=auto", a));
+            s.insert(key(scene, "texture", "K=6 irr=plan budget=2% stretch=on transmission=auto", a));
+            s.insert(key(scene, "texture", "K=6 irr=plan budget=0.5% stretch=off transmission=auto", a));
+            s.insert(key(scene, "texture", "K=6 irr=plan budget=0.5% stretch=on transmission=off", a));
+            s.insert(key(scene, "off", "-", a));
+        }
         s.insert(key(scene, "hierarchical", "eps=0.05", "brute"));
         if (scene != "sphere") s.insert(key(scene, "brute", "profile=dipole", "brute"));
         if (photon_scenes.count(scene)) {
@@ -109,7 +116,7 @@ TEST(BenchQuick, EveryRowPresentAndFinite) {
             EXPECT_FALSE(row.at("ms_final").empty()) << k;
             EXPECT_TRUE(fs::exists(dir / row.at("heatmap"))) << k << ": " << row.at("heatmap");
         }
-        if (row.at("method") == "texture") {
+        if (row.at("method") == "texture" && row.at("against") == "brute") {
             EXPECT_FALSE(row.at("exit_rel_rms").empty()) << k;
         }
     }
@@ -129,7 +136,7 @@ TEST(BenchQuick, EveryRowPresentAndFinite) {
 
     // Diffusion with the whole profile is closer to the integral than no diffusion at all.
     for (const std::string scene : {"slab-edge", "sphere", "bust"}) {
-        const auto tex = by_key.find(key(scene, "texture", "K=6 irr=plan budget=0.5% stretch=on", "brute"));
+        const auto tex = by_key.find(key(scene, "texture", "K=6 irr=plan budget=0.5% stretch=on transmission=auto", "brute"));
         const auto off = by_key.find(key(scene, "off", "-", "brute"));
         if (tex == by_key.end() || off == by_key.end()) continue;
         EXPECT_LT(std::stod(tex->second.at("rel_rms")), std::stod(off->second.at("rel_rms"))) << scene;

@@ -97,26 +97,29 @@ TEST(BenchMetrics, HeatMapColourBar) {
 }
 
 // The full sweep of a six-Gaussian profile: texture K (6) x irradiance (6) grid, two more budgets,
-// stretch off, and local diffuse: 36 + 2 + 1 + 1 settings. The quick one: 2 x 2 + 1 + 1 + 1.
+// stretch off, transmission off, and local diffuse: 36 + 2 + 1 + 1 + 1 settings. The quick one:
+// 2 x 2 + 1 + 1 + 1 + 1.
 TEST(BenchSweep, SettingCounts) {
     bench::SweepScope s;
     s.max_gaussians = 6;
     const auto full = bench::gpu_settings(s, {});
-    EXPECT_EQ(full.size(), 40u);
-    EXPECT_EQ(full.front().label, "K=6 irr=plan budget=0.5% stretch=on");
+    EXPECT_EQ(full.size(), 41u);
+    EXPECT_EQ(full.front().label, "K=6 irr=plan budget=0.5% stretch=on transmission=auto");
     EXPECT_EQ(full.front().config.gaussians, 6);
     EXPECT_FALSE(full.front().config.options.specular);
     EXPECT_EQ(full.back().method, "off");
     s.quick = true;
-    EXPECT_EQ(bench::gpu_settings(s, {}).size(), 7u);
+    EXPECT_EQ(bench::gpu_settings(s, {}).size(), 8u);
     EXPECT_EQ(bench::gpu_settings(s, {"off"}).size(), 1u);
-    int budget = 0, stretch_off = 0;
+    int budget = 0, stretch_off = 0, transmission_off = 0;
     for (const auto& g : full) {
         budget += g.config.options.level_error_budget == 0.001;
         stretch_off += !g.config.options.stretch_correction;
+        transmission_off += g.config.options.transmission == render::Transmission::Off;
     }
     EXPECT_EQ(budget, 1);
     EXPECT_EQ(stretch_off, 1);
+    EXPECT_EQ(transmission_off, 1);
 }
 
 TEST(BenchCache, SecondRequestIsReadBackExactly) {

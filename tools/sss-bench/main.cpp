@@ -412,8 +412,6 @@ public:
         const bench::PixelMask mask = object_pixels(s, brute.frame);
         if (mask.count() == 0) throw BenchError(name + ": no object pixel in the view at " + args_.size);
 
-        run_gpu(name, s, brute.frame, mask);
-
         if (wants("hierarchical"))
             for (double eps : epsilons()) {
                 auto o = reference_options(reference::Method::Hierarchical);
@@ -442,6 +440,10 @@ public:
                 finish_reference_row(r, brute);
             }
         }
+
+        // GPU settings against brute, and against photon tracing where it ran (light through thin
+        // parts, which the Gaussian profile's integral carries only by the 3-D distance).
+        run_gpu(name, s, brute.frame, photon ? &photon->frame : nullptr, mask);
 
         // The exact radial profile of the profile's medium instead of its Gaussian fit.
         for (const auto& [model_name, model] : {std::pair{"dipole", reference::ProfileModel::Dipole},
@@ -497,7 +499,7 @@ public:
     }
 
     void run_gpu(const std::string& name, const scene::Scene& s, const reference::ReferenceFrame& ref,
-                 const bench::PixelMask& mask) {
+                 const reference::ReferenceFrame* photon, const bench::PixelMask& mask) {
         bench::SweepScope scope;
         scope.max_gaussians = std::max(1, max_gaussians(s));
         scope.quick = args_.quick;
@@ -561,6 +563,14 @@ public:
                                                            mask.compare);
                 }
                 rows_.push_back(r);
+                if (photon) {
+                    Row rp = r;
+                    const Row against = compared(name, st.method, st.label, "photon", hdr, photon->diffuse, mask);
+                    rp.against = against.against, rp.diffuse = against.diffuse, rp.heatmap = against.heatmap;
+                    rp.reference_rel_stderr = mean_relative_stderr(*photon, mask);
+                    rp.exitance = {};
+                    rows_.push_back(rp);
+                }
             }
         }
     }

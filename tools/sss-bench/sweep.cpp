@@ -41,6 +41,11 @@ const std::vector<Knob>& knobs() {
          [](GpuConfig& c, const std::string& v) { c.options.level_error_budget = std::stod(v) / 100.0; }},
         {"stretch", false, [](const SweepScope&) { return Values{"on", "off"}; },
          [](GpuConfig& c, const std::string& v) { c.options.stretch_correction = v == "on"; }},
+        // Light through thin parts: as the plan decides (base), or left out.
+        {"transmission", false, [](const SweepScope&) { return Values{"auto", "off"}; },
+         [](GpuConfig& c, const std::string& v) {
+             c.options.transmission = v == "off" ? render::Transmission::Off : render::Transmission::Auto;
+         }},
     };
     return table;
 }
@@ -54,7 +59,7 @@ struct GpuMethod {
 // One line per method. The screen-space method, when the renderer has it, is
 //   {"screen", render::Method::ScreenSpace, {"K", "budget"}},
 const std::vector<GpuMethod> kGpuMethods = {
-    {"texture", render::Method::TextureSpace, {"K", "irr", "budget", "stretch"}},
+    {"texture", render::Method::TextureSpace, {"K", "irr", "budget", "stretch", "transmission"}},
     {"off", render::Method::Off, {}},
 };
 
