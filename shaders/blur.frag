@@ -2,6 +2,9 @@
 #extension GL_GOOGLE_include_directive : require
 // One 1-D pass of the Gaussian chain: a weighted sum of taps whose offsets, given in mm on the
 // surface, become UV offsets through the stretch map (d'Eon et al. 2007, stretch correction).
+// The texels are area-premultiplied, (E J, J) with J the texel's surface area (irradiance.frag),
+// so every tap counts with the area it reads; the output is scaled by a power of the local
+// stretch that makes a u/v pair weight each tap by its cell's area (frame_plan.cpp, area weights).
 #include "post_common.glsl"
 
 layout(constant_id = 0) const int TAP_COUNT = 1;  // fixed per pipeline so the loop unrolls
@@ -15,5 +18,6 @@ void main() {
     vec4 sum = vec4(0.0);
     for (int i = 0; i < TAP_COUNT; ++i)
         sum += kernel.taps[i].y * textureLod(source_tex, uv + step_uv * kernel.taps[i].x, 0.0);
-    out_color = sum;
+    vec2 rel = max(mm_per_uv / pc.constant_stretch, vec2(1e-6));  // constant_stretch: the atlas' typical
+    out_color = sum * (pow(rel.x, pc.area_exponent.x) * pow(rel.y, pc.area_exponent.y));
 }

@@ -51,6 +51,7 @@ layout(set = 0, binding = 1) uniform ObjectBlock {
     vec4 unblurred_weight;  // rgb: weight of the unblurred irradiance (local diffuse: total reflectance)
     vec4 level_weight[MAX_LEVELS];
     vec4 exit_factor[EXIT_BINS];  // rgb: L/M (1/sr) at mu_o = (j + 1/2)/EXIT_BINS, from sss::exit_radiance_factor
+    vec4 area_weight;             // xy: 1 / typical mm per uv (u, v); zw: exponents of the relative stretch (irradiance.frag)
 } object;
 
 layout(set = 0, binding = 2) uniform sampler2D albedo_tex;

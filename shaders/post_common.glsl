@@ -13,5 +13,6 @@ layout(push_constant) uniform Push {
     vec2 constant_stretch;   // mm per unit uv when the stretch map is not used
     int use_stretch_map;
     float exposure;
+    vec2 area_exponent;      // blur: output times (s_u / s_u_typ)^x (s_v / s_v_typ)^y (frame_plan.cpp)
 } pc;
 #endif

@@ -354,27 +354,67 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                              : "reduced to " + std::to_string(lv.size) + "^2 (texel " + fmt(texel_mm_at(lv.size)) +
                                    " mm <= " + fmt(h_max) + " mm for a " + fmt(100 * options.level_error_budget) +
                                    " % lookup-error budget)";
-            // Each 1-D pass downsamples only along its own axis: blur-u goes from prev_size^2 to
-            // size x prev_size, blur-v from there to size^2. Taps sit on the source's texel grid
+            // Each 1-D pass downsamples only along its own axis: the first (blur-u, say) goes from
+            // prev_size^2 to size x prev_size, the second from there to size^2. Taps sit on the source's texel grid
             // (spacing: the atlas' typical mm per source texel along that axis); when the pass
             // halves the resolution the output sample lies on a texel boundary, so the taps are
             // offset by half a texel and still each read whole texels.
             const bool halves = lv.size < prev_size;
-            for (PassKind kind : {PassKind::BlurU, PassKind::BlurV}) {
-                const bool u = kind == PassKind::BlurU;
+            // Area weights (energy-conserving stretch correction). The irradiance texels hold
+            // (E J, J), J = |dP/du x dP/dv| / J_typ the surface area of the texel (alpha is coverage
+            // times area), and every lookup divides by alpha: each tap counts with the area of the
+            // surface it reads, M(x) = sum w E(y) dA(y) / sum w dA(y), the discrete form of the
+            // convolution over the surface instead of over the uv plane.
+            // A separable pair on a product grid: tap (i, j) of the pass along a (first, at the
+            // intermediate texel z_j) and along b (second, at x) stands for a uv cell
+            // (h / s_a(z_j)) x (h / s_b(x)), whose surface area is h^2 J(y) / (s_a(z_j) s_b(x)).
+            // So the first pass divides its output by s_a(z) (its own axis' stretch) and the second
+            // multiplies by s_a(x), which cancels s_b(x)'s constant and returns alpha ~ J(x) for the
+            // next level of the chain. The stretch of the first axis is read at z_j, a second-pass
+            // tap away from x: exact where s_a does not vary along b. The first axis is therefore the
+            // steadier one over the atlas (ObjectStats' ln-stretch spread): on a latitude-longitude
+            // sphere |dP/dv| is constant and |dP/du| = 2 pi r sin(theta), so blur-v runs first and the
+            // along-u width is set at each row by the row's own s_u.
+            // Rows of different s_b: where s_b varies along a, the b-lines are curved (geodesic
+            // curvature d ln s_b / d a_mm; near a pole they are circles of radius rho around it), and
+            // the surface distance between rows rho_x and rho_y at a b-offset is
+            // d^2 ~ (rho_x - rho_y)^2 + rho_x rho_y dphi^2: the kernel's b-width at row x is
+            // sigma sqrt(rho_x / rho_y) and its integral over the row ~ sqrt(s_b(x) / s_b(y)). The
+            // second pass gives each row the width sigma at x (right to first order in
+            // sigma / rho); the row integral is the first pass' job: each of its taps is weighted by
+            // (s_b(y) / s_b(x))^(-1/2). That weight is carried in the texels: the chain's textures
+            // hold alpha ~ J s_b^(-1/2) (the irradiance pass multiplies by s_b^(-1/2)), the first
+            // pass multiplies by s_b(z)^(1/2) (alpha ~ J / s_a for the second pass) and the second
+            // by s_b(x)^(-1/2) again. Without it the exitance's centroid moves towards the pole by
+            // sigma^2 / (2 rho) (0.26 mm for sigma 3 mm, 20 degrees from the pole of a 50 mm sphere).
+            lv.v_first = options.stretch_correction && st.ln_stretch_spread_v < st.ln_stretch_spread_u - 1e-3;
+            const std::array<PassKind, 2> order = lv.v_first ? std::array{PassKind::BlurV, PassKind::BlurU}
+                                                             : std::array{PassKind::BlurU, PassKind::BlurV};
+            for (int pass_index = 0; pass_index < 2; ++pass_index) {
+                const PassKind kind = order[pass_index];
+                const bool u = kind == PassKind::BlurU, first = pass_index == 0;
                 const double spacing = (u ? st.mm_per_uv_u : st.mm_per_uv_v) / prev_size;
                 const auto texel_taps = make_blur_taps(lv.increment_mm2, spacing, kMaxHalfTaps, kKernelHalfWidthSigmas,
                                                        halves);
                 PlannedPass b{kind, std::string(pass_kind_name(kind)) + tag + "[" + std::to_string(level) + "]"};
                 b.object = oi;
                 b.level = level;
-                b.width = lv.size;
-                b.height = u ? prev_size : lv.size;
-                b.reads = {u ? prev : blur_temp_name(obj, level), stretch_name(obj)};
-                b.writes = {u ? blur_temp_name(obj, level) : level_name(obj, level)};
+                // The first pass reduces its own axis only; the second gives size^2.
+                b.width = first && !u ? prev_size : lv.size;
+                b.height = first && u ? prev_size : lv.size;
+                b.reads = {first ? prev : blur_temp_name(obj, level), stretch_name(obj)};
+                b.writes = {first ? blur_temp_name(obj, level) : level_name(obj, level)};
                 b.taps = pair_for_bilinear(texel_taps);
+                const int a = lv.v_first ? 1 : 0, b_axis = 1 - a;
+                b.area_exponent[a] = first ? -1.0f : 1.0f;        // s_a^-1 at z, s_a^+1 at x
+                b.area_exponent[b_axis] = first ? 0.5f : -0.5f;   // s_b^(1/2) at z, s_b^(-1/2) at x
+                op.irradiance_area_exponent = {0.0f, 0.0f};
+                op.irradiance_area_exponent[b_axis] = -0.5f;
                 b.why = gname + ": adds " + fmt(lv.increment_mm2) + " mm^2, " + std::to_string(texel_taps.size()) +
                         "-texel kernel in " + std::to_string(b.taps.size()) + " bilinear fetches, " + size_note;
+                if (first && lv.v_first)
+                    b.why += "; runs before blur-u: |dP/dv| varies less over the atlas (ln spread " +
+                             fmt(st.ln_stretch_spread_v, 2) + ") than |dP/du| (" + fmt(st.ln_stretch_spread_u, 2) + ")";
                 lv.taps += int(b.taps.size());
                 plan.passes.push_back(b);
             }

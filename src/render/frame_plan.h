@@ -55,6 +55,9 @@ struct PlannedPass {
     std::vector<std::string> reads, writes;  // resource names
     std::string why;
     std::vector<BlurTap> taps;      // blur passes
+    // Blur passes: the output is scaled by (s_u / s_u_typ)^e[0] (s_v / s_v_typ)^e[1], s the stretch
+    // map's mm per uv at the output texel, s_typ the atlas' typical one (see make_frame_plan).
+    std::array<float, 2> area_exponent{0.0f, 0.0f};
 };
 
 struct LeftOut {
@@ -68,6 +71,7 @@ struct PlannedLevel {
     uint32_t size = 0;              // resolution of this level's textures
     sss::Rgb weight{0, 0, 0};
     int taps = 0;                   // bilinear fetches per texel, both passes
+    bool v_first = false;           // blur-v runs before blur-u (see make_frame_plan)
 };
 
 struct ObjectPlan {
@@ -77,6 +81,9 @@ struct ObjectPlan {
     uint32_t stretch_size = 0;
     std::string size_why;
     double texel_mm = 0;            // representative texel size at irradiance_size
+    // The irradiance texels are premultiplied by J (s_u / s_u_typ)^e[0] (s_v / s_v_typ)^e[1]
+    // (area weights, see make_frame_plan).
+    std::array<float, 2> irradiance_area_exponent{0.0f, 0.0f};
     std::vector<PlannedLevel> levels;
     sss::Rgb unblurred_weight{0, 0, 0};  // weight of the irradiance itself (sub-texel Gaussians)
     sss::Rgb total_reflectance{1, 1, 1}; // sum of all weights (local diffuse uses it)

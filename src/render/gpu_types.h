@@ -36,6 +36,7 @@ struct alignas(16) ObjectBlock {
     glm::vec4 unblurred_weight;
     glm::vec4 level_weight[kMaxLevels];
     glm::vec4 exit_factor[kExitBins];  // rgb: sss::exit_radiance_factor at the bin centres, 1/sr
+    glm::vec4 area_weight;             // xy: 1 / typical mm per uv (u, v); zw: ObjectPlan::irradiance_area_exponent
 };
 
 struct TapBlock {
@@ -48,6 +49,7 @@ struct PostPush {
     glm::vec2 constant_stretch;
     int use_stretch_map;
     float exposure;
+    glm::vec2 area_exponent;  // PlannedPass::area_exponent
 };
 
 }  // namespace render

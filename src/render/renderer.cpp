@@ -392,10 +392,18 @@ void Renderer::update_uniforms(const FramePlan& plan) {
         ob.post_albedo = glm::vec4(glm::pow(m.albedo, glm::vec3(1.0f - mix)), 0.0f);
         ob.material = glm::vec4(m.roughness, m.specular_intensity, m.eta,
                                 diffuse_fresnel_[oi]);
-        ob.misc = glm::vec4(1.0f / obj.world_units_per_mm, 0, 0, 0);
+        // y: 1 / J_typ, the atlas' typical mm^2 of surface per unit uv area, so the irradiance's
+        // alpha (coverage times the texel's area, irradiance.frag) stays near 1; 0: unit area
+        // (stretch correction off).
+        const double j_typ = stats_[oi].mm_per_uv_u * stats_[oi].mm_per_uv_v;
+        ob.misc = glm::vec4(1.0f / obj.world_units_per_mm,
+                            plan.options.stretch_correction && j_typ > 0 ? float(1.0 / j_typ) : 0.0f, 0, 0);
         ob.unblurred_weight = rgb4(op.texture_space ? op.unblurred_weight : op.total_reflectance);
         for (int k = 0; k < int(op.levels.size()); ++k) ob.level_weight[k] = rgb4(op.levels[k].weight);
         for (int j = 0; j < kExitBins; ++j) ob.exit_factor[j] = exit_factor_[oi][j];
+        ob.area_weight = glm::vec4(stats_[oi].mm_per_uv_u > 0 ? float(1.0 / stats_[oi].mm_per_uv_u) : 0.0f,
+                                   stats_[oi].mm_per_uv_v > 0 ? float(1.0 / stats_[oi].mm_per_uv_v) : 0.0f,
+                                   op.irradiance_area_exponent[0], op.irradiance_area_exponent[1]);
         // The unblurred Gaussians' share read from the irradiance texture: one more camera level.
         if (op.uses_texture_weight()) ob.level_weight[op.levels.size()] = rgb4(op.texture_weight);
         objects_[oi]->uniforms.write(&ob, sizeof(ob));
@@ -621,6 +629,7 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
                 push.direction = pass.kind == PassKind::BlurU ? glm::vec2(1, 0) : glm::vec2(0, 1);
                 const int tap_count = int(std::min(pass.taps.size(), size_t(kMaxTaps)));
                 push.use_stretch_map = plan.options.stretch_correction ? 1 : 0;
+                push.area_exponent = glm::vec2(pass.area_exponent[0], pass.area_exponent[1]);
                 if (!plan.options.stretch_correction)  // one isotropic scale for the whole atlas
                     push.constant_stretch = glm::vec2(float(std::sqrt(st.mm_per_uv_u * st.mm_per_uv_v)));
                 // The tap count is a specialisation constant: a loop of fixed length is unrolled,

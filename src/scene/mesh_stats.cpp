@@ -23,6 +23,19 @@ double weighted_median(std::vector<std::pair<double, double>> v) {
     return v.back().first;
 }
 
+// Area-weighted standard deviation of ln(x) over (x, weight) pairs with x > 0.
+double weighted_log_spread(const std::vector<std::pair<double, double>>& v) {
+    double w = 0, m = 0, m2 = 0;
+    for (const auto& [x, a] : v) {
+        if (!(x > 0)) continue;
+        const double l = std::log(x);
+        w += a, m += a * l, m2 += a * l * l;
+    }
+    if (!(w > 0)) return 0;
+    m /= w;
+    return std::sqrt(std::max(0.0, m2 / w - m * m));
+}
+
 }  // namespace
 
 std::vector<ObjectStats> compute_scene_stats(const Scene& scene) {
@@ -57,6 +70,8 @@ std::vector<ObjectStats> compute_scene_stats(const Scene& scene) {
         }
         s.mm_per_uv_u = weighted_median(su);
         s.mm_per_uv_v = weighted_median(sv);
+        s.ln_stretch_spread_u = weighted_log_spread(su);
+        s.ln_stretch_spread_v = weighted_log_spread(sv);
         s.center = 0.5f * (lo + hi);
         s.radius = 0.5f * glm::length(hi - lo);
         out.push_back(s);

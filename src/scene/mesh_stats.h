@@ -13,6 +13,11 @@ namespace scene {
 
 struct ObjectStats {
     double mm_per_uv_u = 0, mm_per_uv_v = 0;  // area-weighted median of |dP/du|, |dP/dv| in mm
+    // Area-weighted standard deviation of ln |dP/du| and ln |dP/dv| over the surface: how much
+    // each axis' stretch varies across the atlas (0 for a uniform chart; |dP/dv| of a
+    // latitude-longitude sphere is constant while |dP/du| goes as sin(theta)). The plan runs the
+    // blur along the steadier axis first (make_frame_plan).
+    double ln_stretch_spread_u = 0, ln_stretch_spread_v = 0;
     double uv_coverage = 0;                   // fraction of [0,1]^2 covered by the atlas
     double surface_area_mm2 = 0;
     glm::vec3 center{0.0f};                   // world bounding sphere

@@ -204,7 +204,8 @@ TEST_F(GpuTest, SphereConservesEnergyThroughTheGaussianChain) {
     double surface = 0;
     for (int y = 0; y < irr.height; ++y)
         for (int x = 0; x < irr.width; ++x) {
-            if (pixel(irr, x, y).a < 0.5f) continue;
+            const glm::vec4 e = pixel(irr, x, y);  // area-premultiplied: (E J, J), J the texel's relative area
+            if (e.a <= 0.0f) continue;
             double area = 0;
             for (int j = 0; j < k; ++j)
                 for (int i = 0; i < k; ++i) {
@@ -214,7 +215,7 @@ TEST_F(GpuTest, SphereConservesEnergyThroughTheGaussianChain) {
             area /= double(k * k) * irr.width * irr.height;
             surface += area;
             for (int c = 0; c < 3; ++c) {
-                in[c] += pixel(irr, x, y)[c] * area;
+                in[c] += e[c] / e.a * area;
                 out[c] += pixel(exitance, x, y)[c] * area;
             }
         }
@@ -286,4 +287,118 @@ TEST_F(GpuTest, TransportSkin1SlabRadianceMatchesMonteCarloAtNormalAnd60DegreeVi
         }
     }
     EXPECT_GT(legacy_worst_normal, 0.03);  // the diffusion exit formula alone would fail this test
+}
+
+// Energy-conserving stretch correction where the stretch varies inside the kernel: a small lit
+// spot 20 degrees from a latitude-longitude sphere's pole (r = 50 mm, 17 mm from the pole), one
+// Gaussian of variance 9 mm^2 (2.5 sigma = 7.5 mm: the kernel stays on this side of the pole,
+// where |dP/du| = 2 pi r sin(theta) runs from 0.58x to 1.4x its value at the spot). Physically
+// the exitance is the spot convolved with the isotropic Gaussian on the surface, so its moments,
+// measured on the sphere itself (closed-form positions and area r^2 sin(theta) dtheta dphi of each
+// texel, not the renderer's stretch map) in the tangent plane at the spot (azimuthal equidistant
+// coordinates: east = along u, south = along v), are those of the spot plus the profile's:
+//   var_M = var_E + v along each axis, centroid_M = centroid_E, sum M dA = w sum E dA.
+// (Closer to the pole the separable chain's rows, circles of radius rho around it, limit it: at
+// 10 degrees, sigma / rho = 0.34, the u variance is 14 % short.)
+TEST_F(GpuTest, StretchWeightsKeepTheKernelsWidthCentroidAndEnergyNearThePole) {
+    constexpr int kTex = 256, kSegments = 256;
+    constexpr double kRadius = 50.0, kVariance = 9.0, kThetaDeg = 20.0, kSpotMm = 0.8;
+    const double g = 4.0 / 1024.0;  // make_sphere's gutter: u = g + (1 - 2g) phi / 2pi, v = g + (1 - 2g) theta / pi
+    sss::DiffusionProfile profile;
+    profile.eta = 1.4;
+    profile.gaussians = {{kVariance, {0.5, 0.7, 0.9}}};
+    const double th0 = kThetaDeg * std::numbers::pi / 180.0, ph0 = std::numbers::pi;
+    auto position = [&](double th, double ph) {  // procedural_meshes.cpp direction(), times r
+        return kRadius * glm::dvec3(-std::sin(th) * std::sin(ph), std::cos(th), -std::sin(th) * std::cos(ph));
+    };
+    auto angles = [&](int x, int y) {  // texel centre -> (theta, phi)
+        return std::pair{std::numbers::pi * (((y + 0.5) / kTex) - g) / (1 - 2 * g),
+                         2 * std::numbers::pi * (((x + 0.5) / kTex) - g) / (1 - 2 * g)};
+    };
+    const glm::dvec3 c = position(th0, ph0), n = glm::normalize(c);
+    const glm::dvec3 east = glm::normalize(glm::dvec3(-std::cos(ph0), 0, std::sin(ph0)));  // dP/dphi
+    const glm::dvec3 south = glm::cross(east, n);                                            // dP/dtheta
+    ASSERT_GT(glm::dot(south, position(th0 + 0.01, ph0) - c), 0.0);
+    // Tangent-plane coordinates (mm) of a surface point: geodesic distance along the direction.
+    auto coords = [&](const glm::dvec3& p) {
+        const glm::dvec3 q = glm::normalize(p);
+        const double d = kRadius * std::acos(std::clamp(glm::dot(q, n), -1.0, 1.0));
+        glm::dvec3 t = q - glm::dot(q, n) * n;
+        const double len = glm::length(t);
+        if (len < 1e-12) return glm::dvec2(0);
+        t /= len;
+        return glm::dvec2(d * glm::dot(t, east), d * glm::dot(t, south));
+    };
+
+    scene::Image8 spot;
+    spot.width = spot.height = kTex;
+    spot.srgb = true;
+    spot.origin = "test:spot";
+    spot.rgba.assign(size_t(kTex) * kTex * 4, 0);
+    for (int y = 0; y < kTex; ++y)
+        for (int x = 0; x < kTex; ++x) {
+            const auto [th, ph] = angles(x, y);
+            uint8_t* p = &spot.rgba[(size_t(y) * kTex + x) * 4];
+            p[3] = 255;
+            if (th > 0 && th < std::numbers::pi && glm::length(coords(position(th, ph))) < kSpotMm) p[0] = p[1] = p[2] = 255;
+        }
+    scene::Scene scene = slab_scene(profile, {1, 1}, 120.0f);
+    scene.objects[0].name = "sphere";
+    scene.objects[0].mesh = scene::make_sphere(float(kRadius), kSegments);
+    scene.objects[0].material.pre_scatter_mix = 1.0f;
+    scene.objects[0].material.albedo_texture = spot;
+    scene.lights[0].direction = glm::vec3(-n);
+    render::Renderer r(context(), scene);
+    render::RenderOptions o;
+    o.width = o.height = 64;
+    o.irradiance_size = kTex;
+    o.specular = false;
+    o.exitance_pass = true;
+    const auto plan = r.plan(o);
+    ASSERT_EQ(plan.objects[0].levels.size(), 1u);
+    r.render(plan);
+    const auto irr = r.read_resource("irradiance[sphere]");
+    const auto exitance = r.read_resource("exitance[sphere]");
+    ASSERT_TRUE(all_finite(irr));
+    ASSERT_TRUE(all_finite(exitance));
+
+    struct Moments {
+        double m0 = 0;
+        glm::dvec2 m1{0}, m2{0};
+        glm::dvec2 mean() const { return m1 / m0; }
+        glm::dvec2 var() const { return m2 / m0 - mean() * mean(); }
+    };
+    std::array<Moments, 3> in, out;
+    const double cell = (std::numbers::pi / ((1 - 2 * g) * kTex)) * (2 * std::numbers::pi / ((1 - 2 * g) * kTex));
+    for (int y = 0; y < kTex; ++y)
+        for (int x = 0; x < kTex; ++x) {
+            const auto [th, ph] = angles(x, y);
+            if (!(th > 0 && th < std::numbers::pi && ph > 0 && ph < 2 * std::numbers::pi)) continue;
+            const glm::dvec3 p = position(th, ph);
+            if (glm::dot(glm::normalize(p), n) < std::cos(0.5)) continue;  // 25 mm around the spot: 8 sigma
+            const double dA = kRadius * kRadius * std::sin(th) * cell;
+            const glm::dvec2 q = coords(p);
+            const glm::vec4 e = pixel(irr, x, y), m = pixel(exitance, x, y);
+            for (int ch = 0; ch < 3; ++ch) {
+                if (e.a > 0.0f) {
+                    const double E = e[ch] / e.a * dA;
+                    in[ch].m0 += E, in[ch].m1 += E * q, in[ch].m2 += E * q * q;
+                }
+                if (m.a > 0.0f) {
+                    const double M = m[ch] * dA;
+                    out[ch].m0 += M, out[ch].m1 += M * q, out[ch].m2 += M * q * q;
+                }
+            }
+        }
+    for (int ch = 0; ch < 3; ++ch) {
+        ASSERT_GT(in[ch].m0, 0.0);
+        const double energy = out[ch].m0 / (in[ch].m0 * profile.gaussians[0].weights[ch]);
+        const glm::dvec2 var = out[ch].var() - in[ch].var(), shift = out[ch].mean() - in[ch].mean();
+        std::printf("pole spot channel %d: variance along u %.3f, along v %.3f mm^2 (profile %.1f), centroid shift (%.3f, %.3f) mm, "
+                    "energy out / (in w) = %.4f\n", ch, var.x, var.y, kVariance, shift.x, shift.y, energy);
+        EXPECT_NEAR(var.x / kVariance, 1.0, 0.05) << "channel " << ch;
+        EXPECT_NEAR(var.y / kVariance, 1.0, 0.05) << "channel " << ch;
+        EXPECT_NEAR(energy, 1.0, 0.02) << "channel " << ch;
+        EXPECT_LT(glm::length(shift), 0.05 * std::sqrt(kVariance)) << "channel " << ch;
+    }
 }
