@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
     app.add_flag("--explain", explain, "print the frame plan and why each pass is in or out");
     app.add_option("--bench", bench, "render N frames and print each pass's median GPU time")->check(CLI::Range(1, 100000));
     app.add_flag("--json", json, "print timings (and the plan) as JSON");
-    app.add_option("--dump-passes", dump_dir, "write irradiance, stretch and blur levels as EXR into DIR");
+    app.add_option("--dump-passes", dump_dir, "write irradiance, stretch and blur levels as EXR into DIR (irradiance and levels are area-premultiplied: rgb / alpha is the value)");
     app.add_option("--device", device, "Vulkan device: gpu | cpu | index | name substring");
     app.add_flag("--validation", validation, "enable VK_LAYER_KHRONOS_validation; any message fails the run (exit 2)");
     app.add_flag("--no-stretch-correction", no_stretch, "blur with one constant mm-per-uv (for comparison)");
