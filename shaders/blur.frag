@@ -15,6 +15,16 @@ void main() {
     vec2 uv = gl_FragCoord.xy / pc.target_size;
     vec2 mm_per_uv = pc.use_stretch_map != 0 ? texture(stretch_tex, uv).xy : pc.constant_stretch;
     vec2 step_uv = pc.direction / max(dot(mm_per_uv, pc.direction), 1e-6);
+    if (pc.curvature_variance > 0.0) {
+        // Geodesic curvature of this pass' lines, kappa = d ln s_b / d a_mm, by central differences
+        // of the stretch map one texel either side along the first pass' axis a; the variance
+        // widens by 1 + (v_k + v_{k-1}) kappa^2 (frame_plan.cpp), capped at 2 (chart borders).
+        vec2 d = pc.curvature_axis / pc.target_size;
+        float s_plus = dot(texture(stretch_tex, uv + d).xy, pc.direction);
+        float s_minus = dot(texture(stretch_tex, uv - d).xy, pc.direction);
+        float kappa = log(max(s_plus, 1e-6) / max(s_minus, 1e-6)) / (2.0 * max(dot(mm_per_uv, pc.curvature_axis) / dot(pc.target_size, pc.curvature_axis), 1e-9));
+        step_uv *= sqrt(min(1.0 + pc.curvature_variance * kappa * kappa, 2.0));
+    }
     vec4 sum = vec4(0.0);
     for (int i = 0; i < TAP_COUNT; ++i)
         sum += kernel.taps[i].y * textureLod(source_tex, uv + step_uv * kernel.taps[i].x, 0.0);

@@ -14,5 +14,7 @@ layout(push_constant) uniform Push {
     int use_stretch_map;
     float exposure;
     vec2 area_exponent;      // blur: output times (s_u / s_u_typ)^x (s_v / s_v_typ)^y (frame_plan.cpp)
+    vec2 curvature_axis;     // blur, second pass: the first pass' axis
+    float curvature_variance;  // blur, second pass: v_k + v_{k-1} in mm^2 (0: no curvature widening)
 } pc;
 #endif

@@ -387,6 +387,12 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             // pass multiplies by s_b(z)^(1/2) (alpha ~ J / s_a for the second pass) and the second
             // by s_b(x)^(-1/2) again. Without it the exitance's centroid moves towards the pole by
             // sigma^2 / (2 rho) (0.26 mm for sigma 3 mm, 20 degrees from the pole of a 50 mm sphere).
+            // The same distance gives the width at second order: averaged over the rows y the
+            // kernel's b-variance at x is sigma^2 E[rho_x / rho_y] = sigma^2 (1 + sigma^2 kappa^2),
+            // kappa = 1 / rho = d ln s_b / d a_mm the geodesic curvature of the b-lines. The second pass
+            // of level k therefore adds v_k (1 + v_k kappa^2) - v_{k-1} (1 + v_{k-1} kappa^2)
+            // = dv_k (1 + (v_k + v_{k-1}) kappa^2): its offsets are scaled by
+            // sqrt(1 + (v_k + v_{k-1}) kappa^2), kappa from the stretch map at x (blur.frag).
             lv.v_first = options.stretch_correction && st.ln_stretch_spread_v < st.ln_stretch_spread_u - 1e-3;
             const std::array<PassKind, 2> order = lv.v_first ? std::array{PassKind::BlurV, PassKind::BlurU}
                                                              : std::array{PassKind::BlurU, PassKind::BlurV};
@@ -410,6 +416,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                 b.area_exponent[b_axis] = first ? 0.5f : -0.5f;   // s_b^(1/2) at z, s_b^(-1/2) at x
                 op.irradiance_area_exponent = {0.0f, 0.0f};
                 op.irradiance_area_exponent[b_axis] = -0.5f;
+                if (!first) b.curvature_variance_mm2 = term.variance_mm2 + prev_var;
                 b.why = gname + ": adds " + fmt(lv.increment_mm2) + " mm^2, " + std::to_string(texel_taps.size()) +
                         "-texel kernel in " + std::to_string(b.taps.size()) + " bilinear fetches, " + size_note;
                 if (first && lv.v_first)

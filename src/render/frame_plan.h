@@ -58,6 +58,9 @@ struct PlannedPass {
     // Blur passes: the output is scaled by (s_u / s_u_typ)^e[0] (s_v / s_v_typ)^e[1], s the stretch
     // map's mm per uv at the output texel, s_typ the atlas' typical one (see make_frame_plan).
     std::array<float, 2> area_exponent{0.0f, 0.0f};
+    // Second blur pass of a pair: its lines' geodesic curvature kappa (measured along the first
+    // pass' axis) widens its variance by 1 + curvature_variance_mm2 kappa^2 (see make_frame_plan).
+    double curvature_variance_mm2 = 0;
 };
 
 struct LeftOut {

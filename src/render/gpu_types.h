@@ -50,6 +50,8 @@ struct PostPush {
     int use_stretch_map;
     float exposure;
     glm::vec2 area_exponent;  // PlannedPass::area_exponent
+    glm::vec2 curvature_axis; // the first pass' axis (the second pass measures its lines' curvature along it)
+    float curvature_variance; // PlannedPass::curvature_variance_mm2 (0: none)
 };
 
 }  // namespace render
