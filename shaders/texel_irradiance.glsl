@@ -31,6 +31,9 @@ vec4 texel_irradiance(vec3 P, vec3 n, vec4 t, vec2 uv, vec3 fx, vec3 fy, vec2 si
     prepare_shadows(P, Ng, fx, fy);  // filtered over one irradiance texel
     vec3 N = shading_normal(n, t, uv);
     float s = specular_scale(uv);
-    return vec4(transmitted_irradiance(P, N, Ng, s) * pre_scatter_albedo(uv), 1.0) * relative_area(fx, fy, size);
+    vec3 I = transmitted_irradiance(P, N, Ng, s) * pre_scatter_albedo(uv);
+    // Light through thin parts, made by the transmission pass at this very texel (same size).
+    if (TRANSMISSION != 0) I += texelFetch(transmitted_tex, ivec2(gl_FragCoord.xy), 0).rgb;
+    return vec4(I, 1.0) * relative_area(fx, fy, size);
 }
 #endif

@@ -21,6 +21,9 @@ namespace render {
 using namespace scene;
 
 enum class Method { TextureSpace, Off };
+// Transmission through thin parts (issue 10): the plan's rule (Auto), or forced on / off (tests,
+// benchmarks: On still needs a transmittance table and a shadowed light).
+enum class Transmission { Auto, On, Off };
 
 struct RenderOptions {
     uint32_t width = 1280, height = 720;
@@ -31,6 +34,7 @@ struct RenderOptions {
     float exposure = 1.0f;
     bool floor_pass = false;         // benchmark: add a plain texelFetch copy of the irradiance
     bool exitance_pass = false;      // tests, --dump-passes: diffuse exitance M(x) in texture space
+    Transmission transmission = Transmission::Auto;
     // Static meshes: bake the surface (position, normal, tangent frame, texel footprint) into the
     // atlas once and run the irradiance pass over its texels. false: rasterise the mesh into the
     // atlas every frame, as deforming meshes always do (tests compare the two).
@@ -45,6 +49,7 @@ struct RenderOptions {
 
 enum class PassKind {
     Shadow, Stretch, StretchDilate,
+    Transmission,     // light through thin parts (issue 10), before the irradiance pass
     Surface,          // static mesh: bake position, normal, tangent frame and footprint per atlas texel (once)
     Irradiance,       // the mesh rasterised into its atlas (deforming meshes, or baking switched off)
     IrradianceAtlas,  // a full-atlas pass over the baked surface's texels (static meshes)
@@ -110,6 +115,10 @@ struct ObjectPlan {
     // Expected largest error at a hard shadow edge, per channel, as a fraction of the plateau:
     // the unblurred Gaussians' share (expected_edge_error).
     sss::Rgb edge_error{0, 0, 0};
+    // Transmission through thin parts: the pass transmission[o] runs (light through the far face,
+    // from the shadow maps' depth and the profile's transmittance table) for these lights.
+    std::vector<int> transmission_lights;
+    bool transmission() const { return !transmission_lights.empty(); }
     std::vector<std::string> notes;
 };
 
@@ -159,6 +168,17 @@ std::string irradiance_name(const Object& o);
 std::string level_name(const Object& o, int level);
 std::string blur_temp_name(const Object& o, int level);
 std::string exitance_name(const Object& o);
+std::string transmitted_name(const Object& o);
+
+// Exitance that light `light` adds by transmission through the object's thin parts the camera
+// sees, per channel, as a share of what the camera-facing surface would reflect lit at normal
+// incidence by the same light (the plan's transmission rule, see make_frame_plan):
+//   sum_v A_v cos_b,v T_c(t_v) / sum_v A_v R_c
+// over vertices v facing the camera; the numerator only over thin ones (t_v < the table's reach)
+// whose far face is reached by the light (cos_b = -N.L > 0, the ray from the entry point P - t N
+// towards the light leaves the mesh) and which the camera sees (the ray towards the eye leaves it).
+sss::Rgb transmission_share(const Scene& scene, const ObjectStats& stats, int object, int light);
+
 // The baked surface atlas of a static mesh (PassKind::Surface): kSurfaceAttachments float
 // images, object space, one texel per irradiance texel:
 //   0 position (w: 1 where a chart covers the texel), 1 normal, 2 tangent (w: handedness),

@@ -26,8 +26,11 @@
 #include "shaders/surface.frag.h"
 #include "shaders/surface.vert.h"
 #include "shaders/tonemap.frag.h"
+#include "shaders/transmission.frag.h"
+#include "shaders/transmission.vert.h"
 
 static_assert(render::kExitBins == 16, "renderer.h sizes exit_factor_ with 16");
+static_assert(render::kTransmitEntries == 64, "renderer.h sizes TransmitTable with 64");
 
 namespace render {
 
@@ -143,6 +146,7 @@ std::pair<glm::mat4, float> light_matrix(const Light& light, const SceneBounds& 
 
 struct Renderer::GpuObject {
     gpu::Buffer vertices, indices;
+    gpu::Buffer thickness;  // float per vertex: inward-normal thickness in mm (transmission pass)
     uint32_t index_count = 0;
     std::unique_ptr<gpu::Image> albedo, normal, specular;
     gpu::Buffer uniforms;
@@ -180,8 +184,10 @@ Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
         {3, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},
         {4, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},
         {5, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, uint32_t(kMaxLights)},
+        {6, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, uint32_t(kMaxLights)},
         {7, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, uint32_t(kMaxLevels)},
         {8, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, uint32_t(kSurfaceAttachments)},
+        {9, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},  // transmitted_tex
     };
     p->mesh_set = gpu::make_descriptor_set_layout(ctx, mesh_bindings_desc);
     const gpu::DescriptorBinding post_bindings_desc[] = {
@@ -228,6 +234,15 @@ Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
         g->indices = gpu::Buffer(ctx, ibytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, true);
         g->indices.write(m.indices.data(), ibytes);
         g->index_count = uint32_t(m.indices.size());
+        {
+            // Open meshes (no opposite face) get a thickness beyond any table: no transmission.
+            std::vector<float> t(m.vertices.size(), 1e9f);
+            const auto& samples = stats_[objects_.size()].thickness.samples;
+            for (size_t i = 0; i < t.size() && i < samples.size(); ++i)
+                if (std::isfinite(samples[i].thickness_mm)) t[i] = samples[i].thickness_mm;
+            g->thickness = gpu::Buffer(ctx, std::max<size_t>(t.size(), 1) * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, true);
+            g->thickness.write(t.data(), t.size() * sizeof(float));
+        }
         auto upload = [&](const std::optional<Image8>& img, bool srgb) -> std::unique_ptr<gpu::Image> {
             if (!img) return nullptr;
             const VkFormat format = srgb ? VK_FORMAT_R8G8B8A8_SRGB : VK_FORMAT_R8G8B8A8_UNORM;
@@ -258,6 +273,20 @@ Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
         for (int j = 0; j < kExitBins; ++j)
             for (int c = 0; c < 3; ++c) table[j][c] = float(sss::exit_radiance_factor(exit_source, c, (j + 0.5) / kExitBins));
         exit_factor_.push_back(table);
+        // Transmittance table (fixed with the scene): the profile's T_c(d), resampled to the
+        // shader's kTransmitEntries on the same [0, thickness_max] grid, divided by R_c.
+        TransmitTable tt{};
+        if (o.material.profile && o.material.profile->transmittance) {
+            const sss::TransmittanceTable& t = *o.material.profile->transmittance;
+            const sss::Rgb R = o.material.profile->weight_sum();
+            for (int c = 0; c < 3; ++c) {
+                if (!(t.thickness_max_mm[c] > 0) || !(R[c] > 0)) continue;
+                tt.step[c] = float(t.thickness_max_mm[c] / (kTransmitEntries - 1));
+                for (int j = 0; j < kTransmitEntries; ++j)
+                    tt.table[j][c] = float(t.evaluate(c, t.thickness_max_mm[c] * j / (kTransmitEntries - 1)) / R[c]);
+            }
+        }
+        transmit_.push_back(tt);
     }
 }
 
@@ -429,6 +458,7 @@ void Renderer::update_uniforms(const FramePlan& plan) {
         if (slot >= 0) {
             auto [m, texel] = light_matrix(light, b, l);
             d.shadow_matrix = light_clip_[l] = m;
+            d.shadow_inverse = glm::inverse(m);
             d.params.y = texel;  // PCF tap spacing and the acne bias along L (shaders/common.glsl)
         }
     }
@@ -461,11 +491,14 @@ void Renderer::update_uniforms(const FramePlan& plan) {
                                    op.irradiance_area_exponent[0], op.irradiance_area_exponent[1]);
         // The unblurred Gaussians' share read from the irradiance texture: one more camera level.
         if (op.uses_texture_weight()) ob.level_weight[op.levels.size()] = rgb4(op.texture_weight);
+        ob.transmit_step = transmit_[oi].step;
+        for (int l : op.transmission_lights) ob.transmit_lights[l] = 1.0f;
+        for (int j = 0; j < kTransmitEntries; ++j) ob.transmit_table[j] = transmit_[oi].table[j];
         objects_[oi]->uniforms.write(&ob, sizeof(ob));
     }
 }
 
-VkDescriptorSet Renderer::object_set(const FramePlan& plan, int oi, bool with_levels) {
+VkDescriptorSet Renderer::object_set(const FramePlan& plan, int oi, bool with_levels, bool with_transmitted) {
     auto& P = *pipelines_;
     VkDescriptorSet set = gpu::allocate_descriptor_set(ctx_, P.pool, P.mesh_set);
     const GpuObject& g = *objects_[oi];
@@ -478,6 +511,7 @@ VkDescriptorSet Renderer::object_set(const FramePlan& plan, int oi, bool with_le
         VkImageView v = s < int(plan.shadowed_lights.size()) ? image(shadow_map_name(s)).view() : P.depth_one->view();
         // Both passes filter over their footprint with bilinear compares (shadow_visibility).
         gpu::write_image(ctx_, set, 5, s, v, P.shadow_compare);
+        gpu::write_image(ctx_, set, 6, s, v, P.nearest_clamp);  // depth values: thickness along the light
     }
     const ObjectPlan& op = plan.objects[oi];
     const Object& obj = scene_.objects[oi];
@@ -488,6 +522,9 @@ VkDescriptorSet Renderer::object_set(const FramePlan& plan, int oi, bool with_le
                                                                 : image(irradiance_name(obj)).view();
         gpu::write_image(ctx_, set, 7, k, v, P.linear_border);
     }
+    gpu::write_image(ctx_, set, 9, 0,
+                     with_transmitted && op.transmission() ? image(transmitted_name(obj)).view() : P.black->view(),
+                     P.linear_border);
     // The baked surface (read with texelFetch), where this frame's plan has one for the object.
     const bool surface = op.texture_space && images_.count(surface_name(obj, 0));
     for (int a = 0; a < kSurfaceAttachments; ++a)
@@ -550,7 +587,7 @@ void Renderer::record(VkCommandBuffer cmd, const FramePlan& plan) {
 void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const PlannedPass& pass, uint32_t& tap_block) {
     auto& P = *pipelines_;
     const VkClearColorValue transparent{{0, 0, 0, 0}};
-    auto mesh_spec = [&](int oi, bool texture_space, int level_count, bool exitance = false) {
+    auto mesh_spec = [&](int oi, bool texture_space, int level_count, bool exitance = false, bool transmission = false) {
         const Material& m = scene_.objects[oi].material;
         gpu::SpecializationConstants sc;
         sc.set(0, m.albedo_texture ? 1 : 0);
@@ -567,6 +604,7 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
             const auto it = std::find(sl.begin(), sl.end(), l);
             sc.set(uint32_t(9 + l), it == sl.end() ? -1 : int(it - sl.begin()));
         }
+        sc.set(13, transmission ? 1 : 0);
         return sc;
     };
     auto spec_key = [](const gpu::SpecializationConstants& sc) {
@@ -574,11 +612,15 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
         for (int v : sc.values) k += "," + std::to_string(v);
         return k;
     };
-    auto draw_object = [&](int oi) {
+    auto draw_object = [&](int oi, bool with_thickness = false) {
         const GpuObject& g = *objects_[oi];
         VkDeviceSize offset = 0;
         VkBuffer vb = g.vertices.get();
         vkCmdBindVertexBuffers(cmd, 0, 1, &vb, &offset);
+        if (with_thickness) {
+            VkBuffer tb = g.thickness.get();
+            vkCmdBindVertexBuffers(cmd, 1, 1, &tb, &offset);
+        }
         vkCmdBindIndexBuffer(cmd, g.indices.get(), 0, VK_INDEX_TYPE_UINT32);
         vkCmdDrawIndexed(cmd, g.index_count, 1, 0, 0, 0);
     };
@@ -668,7 +710,8 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
             const int oi = pass.object;
             gpu::Image& target = image(pass.writes[0]);
             gpu::Image& mask = image(surface_mask_name(scene_.objects[oi]));
-            auto sc = mesh_spec(oi, false, 0);
+            const bool adds_transmitted = plan.objects[oi].transmission();
+            auto sc = mesh_spec(oi, false, 0, false, adds_transmitted);
             VkPipeline pipe = pipeline_for("irradiance-atlas" + spec_key(sc), [&] {
                 gpu::GraphicsPipelineDesc d;
                 d.vertex_spirv = spv(fullscreen_vert_spv);
@@ -683,7 +726,7 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
                 d.depth_compare = VK_COMPARE_OP_EQUAL;
                 return d;
             });
-            VkDescriptorSet set = object_set(plan, oi, false);
+            VkDescriptorSet set = object_set(plan, oi, false, adds_transmitted);
             begin_rendering(cmd, {&target}, &mask, transparent, true);
             vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
             vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, P.mesh_layout, 0, 1, &set, 0, nullptr);
@@ -692,25 +735,37 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
             break;
         }
         case PassKind::Stretch:
+        case PassKind::Transmission:
         case PassKind::Irradiance:
         case PassKind::Exitance: {
             const int oi = pass.object;
             gpu::Image& target = image(pass.writes[0]);
             const bool irr = pass.kind == PassKind::Irradiance, exitance = pass.kind == PassKind::Exitance;
             const ObjectPlan& op = plan.objects[oi];
-            auto sc = exitance ? mesh_spec(oi, true, op.camera_level_count(), true) : mesh_spec(oi, false, 0);
+            const bool adds_transmitted = (irr || exitance) && op.transmission();
+            auto sc = exitance ? mesh_spec(oi, true, op.camera_level_count(), true, adds_transmitted)
+                               : mesh_spec(oi, false, 0, false, adds_transmitted);
+            const bool transmission = pass.kind == PassKind::Transmission;
             VkPipeline pipe = pipeline_for(std::string(pass_kind_name(pass.kind)) + spec_key(sc), [&] {
-                auto fs = exitance ? spv(final_frag_spv) : irr ? spv(irradiance_frag_spv) : spv(stretch_frag_spv);
-                return mesh_desc(spv(mesh_uv_vert_spv), fs, sc, kColorFormat, false);
+                auto fs = exitance       ? spv(final_frag_spv)
+                          : irr          ? spv(irradiance_frag_spv)
+                          : transmission ? spv(transmission_frag_spv)
+                                         : spv(stretch_frag_spv);
+                auto d = mesh_desc(transmission ? spv(transmission_vert_spv) : spv(mesh_uv_vert_spv), fs, sc, kColorFormat, false);
+                if (transmission) {  // + the per-vertex thickness, binding 1, location 4
+                    d.vertex_bindings.push_back({1, sizeof(float), VK_VERTEX_INPUT_RATE_VERTEX});
+                    d.vertex_attributes.push_back({4, 1, VK_FORMAT_R32_SFLOAT, 0});
+                }
+                return d;
             });
-            VkDescriptorSet set = object_set(plan, oi, exitance);
+            VkDescriptorSet set = object_set(plan, oi, exitance, adds_transmitted);
             begin_rendering(cmd, {&target}, nullptr, transparent);
             vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
             vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, P.mesh_layout, 0, 1, &set, 0, nullptr);
             const glm::vec4 push(float(pass.width), float(pass.height), 0, 0);
             vkCmdPushConstants(cmd, P.mesh_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
                                sizeof(push), &push);
-            draw_object(oi);
+            draw_object(oi, transmission);
             vkCmdEndRendering(cmd);
             if (pass.kind == PassKind::Stretch && scene_.objects[oi].is_static) stretch_ready_pending_.push_back(oi);
             break;
@@ -769,11 +824,11 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
             begin_rendering(cmd, {&hdr}, &depth, {{bg.r, bg.g, bg.b, 1.0f}});
             for (int oi = 0; oi < int(scene_.objects.size()); ++oi) {
                 const ObjectPlan& op = plan.objects[oi];
-                auto sc = mesh_spec(oi, op.texture_space, op.camera_level_count());
+                auto sc = mesh_spec(oi, op.texture_space, op.camera_level_count(), false, op.transmission());
                 VkPipeline pipe = pipeline_for("final" + spec_key(sc), [&] {
                     return mesh_desc(spv(mesh_camera_vert_spv), spv(final_frag_spv), sc, kColorFormat, true);
                 });
-                VkDescriptorSet set = object_set(plan, oi, true);
+                VkDescriptorSet set = object_set(plan, oi, true, op.transmission());
                 vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
                 vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, P.mesh_layout, 0, 1, &set, 0, nullptr);
                 draw_object(oi);
