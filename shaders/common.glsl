@@ -57,6 +57,7 @@ layout(set = 0, binding = 1) uniform ObjectBlock {
     vec4 transmit_step;     // rgb: mm between transmittance entries (0: none)
     vec4 transmit_lights;   // per light: 1 when the plan includes its transmission
     vec4 transmit_table[TRANSMIT_ENTRIES];  // rgb: T_c(j step_c) / R_c, from sss::make_transmittance_table
+    vec4 area_weight;             // xy: 1 / typical mm per uv (u, v); zw: exponents of the relative stretch (irradiance.frag)
 } object;
 
 layout(set = 0, binding = 2) uniform sampler2D albedo_tex;

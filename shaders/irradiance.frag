@@ -10,4 +10,8 @@ layout(location = 2) in vec4 in_tangent;
 layout(location = 3) in vec2 in_uv;
 layout(location = 0) out vec4 out_irradiance;
 
-void main() { out_irradiance = texel_irradiance(in_world, in_normal, in_tangent, in_uv, dFdx(in_world), dFdy(in_world)); }
+layout(push_constant) uniform Push { vec2 target_size; } pc;
+
+void main() {
+    out_irradiance = texel_irradiance(in_world, in_normal, in_tangent, in_uv, dFdx(in_world), dFdy(in_world), pc.target_size);
+}

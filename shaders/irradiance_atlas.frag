@@ -19,5 +19,5 @@ void main() {
     vec3 fx = m * texelFetch(surface_tex[3], t, 0).xyz, fy = m * texelFetch(surface_tex[4], t, 0).xyz;
     // The texel centre, as the rasterised pass interpolates it; its derivatives are one texel, as there.
     vec2 uv = gl_FragCoord.xy / vec2(textureSize(surface_tex[0], 0));
-    out_irradiance = texel_irradiance(P, n, vec4(m * tangent.xyz, tangent.w), uv, fx, fy);
+    out_irradiance = texel_irradiance(P, n, vec4(m * tangent.xyz, tangent.w), uv, fx, fy, vec2(textureSize(surface_tex[0], 0)));
 }

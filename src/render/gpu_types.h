@@ -41,6 +41,7 @@ struct alignas(16) ObjectBlock {
     glm::vec4 transmit_step;           // rgb: mm between table entries (0: none)
     glm::vec4 transmit_lights;         // per light: 1 when its transmission is planned
     glm::vec4 transmit_table[kTransmitEntries];  // rgb: T_c(j step_c) / R_c
+    glm::vec4 area_weight;             // xy: 1 / typical mm per uv (u, v); zw: ObjectPlan::irradiance_area_exponent
 };
 
 struct TapBlock {
@@ -53,6 +54,9 @@ struct PostPush {
     glm::vec2 constant_stretch;
     int use_stretch_map;
     float exposure;
+    glm::vec2 area_exponent;  // PlannedPass::area_exponent
+    glm::vec2 curvature_axis; // the first pass' axis (the second pass measures its lines' curvature along it)
+    float curvature_variance; // PlannedPass::curvature_variance_mm2 (0: none)
 };
 
 }  // namespace render
