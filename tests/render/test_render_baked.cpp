@@ -75,39 +75,34 @@ Comparison compare_baked_and_rasterised(const scene::Scene& scene, render::Rende
 
 }  // namespace
 
-// The default bust (two lights, one casting a 2048^2 shadow map, ambient): shadow edges, the
-// terminator and chart borders all appear in the atlas.
-TEST_F(GpuTest, BakedSurfaceIrradianceEqualsRasterisedOnTheBust) {
-    const auto scene = scene::default_scene();
+// Renders `scene` both ways at a 512^2 atlas and asserts the baked irradiance equals the
+// rasterised one: same covered texels, within 1e-3 of the plateau.
+static void expect_baked_equals_rasterised(const char* what, const scene::Scene& scene, uint32_t width, uint32_t height) {
     render::RenderOptions o;
-    o.width = 160;
-    o.height = 120;
+    o.width = width;
+    o.height = height;
     o.irradiance_size = 512;
     const auto c = compare_baked_and_rasterised(scene, o);
     const double plateau = plateau_irradiance(scene);
-    std::printf("bust 512^2: %zu covered texels, %zu coverage mismatches, max |baked - rasterised| = %.3g of the plateau (%.4g)\n",
-                c.covered, c.coverage_mismatch, c.max_diff / plateau, plateau);
+    std::printf("%s 512^2: %zu covered texels, %zu coverage mismatches, max |baked - rasterised| = %.3g of the plateau (%.4g)\n",
+                what, c.covered, c.coverage_mismatch, c.max_diff / plateau, plateau);
     EXPECT_GT(c.covered, 512u * 512u / 4);
     EXPECT_EQ(c.coverage_mismatch, 0u);
     EXPECT_LE(c.max_diff, 1e-3 * plateau);
+}
+
+// The default bust (two lights, one casting a 2048^2 shadow map, ambient): shadow edges, the
+// terminator and chart borders all appear in the atlas.
+TEST_F(GpuTest, BakedSurfaceIrradianceEqualsRasterisedOnTheBust) {
+    expect_baked_equals_rasterised("bust", scene::default_scene(), 160, 120);
 }
 
 // The head scan: albedo, normal and specular maps, a tangent frame, 17.7 k triangles.
 TEST_F(GpuTest, BakedSurfaceIrradianceEqualsRasterisedOnTheHeadScan) {
     const std::filesystem::path glb = std::string(SKIN_SHARED_DIR) + "/assets/lee-perry-smith/LeePerrySmith.glb";
     if (!std::filesystem::exists(glb)) GTEST_SKIP() << "head scan absent: " << glb;
-    const auto scene = scene::load_scene_file(std::string(SKIN_SOURCE_DIR) + "/assets/scenes/lee-perry-smith.json");
-    render::RenderOptions o;
-    o.width = 128;
-    o.height = 96;
-    o.irradiance_size = 512;
-    const auto c = compare_baked_and_rasterised(scene, o);
-    const double plateau = plateau_irradiance(scene);
-    std::printf("head 512^2: %zu covered texels, %zu coverage mismatches, max |baked - rasterised| = %.3g of the plateau (%.4g)\n",
-                c.covered, c.coverage_mismatch, c.max_diff / plateau, plateau);
-    EXPECT_GT(c.covered, 512u * 512u / 4);
-    EXPECT_EQ(c.coverage_mismatch, 0u);
-    EXPECT_LE(c.max_diff, 1e-3 * plateau);
+    expect_baked_equals_rasterised(
+        "head", scene::load_scene_file(std::string(SKIN_SOURCE_DIR) + "/assets/scenes/lee-perry-smith.json"), 128, 96);
 }
 
 // Static scene: the bake and the shadow map are made by the first frame and kept; moving the
