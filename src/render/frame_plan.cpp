@@ -366,6 +366,10 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         const size_t first_blur_pass = plan.passes.size();
         double prev_var = 0;
         uint32_t prev_size = N;
+        // Blur order and the irradiance pass' row weight follow from the object's stretch alone,
+        // the same for every level (see the area weights below).
+        const bool v_first = options.stretch_correction && st.ln_stretch_spread_v < st.ln_stretch_spread_u - 1e-3;
+        const int first_axis = v_first ? 1 : 0, second_axis = 1 - first_axis;
         std::string prev = irradiance_name(obj);
         for (int g = 0; g < int(profile->gaussians.size()); ++g) {
             const auto& term = profile->gaussians[g];
@@ -444,7 +448,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             // of level k therefore adds v_k (1 + v_k kappa^2) - v_{k-1} (1 + v_{k-1} kappa^2)
             // = dv_k (1 + (v_k + v_{k-1}) kappa^2): its offsets are scaled by
             // sqrt(1 + (v_k + v_{k-1}) kappa^2), kappa from the stretch map at x (blur.frag).
-            lv.v_first = options.stretch_correction && st.ln_stretch_spread_v < st.ln_stretch_spread_u - 1e-3;
+            lv.v_first = v_first;
             const std::array<PassKind, 2> order = lv.v_first ? std::array{PassKind::BlurV, PassKind::BlurU}
                                                              : std::array{PassKind::BlurU, PassKind::BlurV};
             for (int pass_index = 0; pass_index < 2; ++pass_index) {
@@ -462,11 +466,8 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                 b.reads = {first ? prev : blur_temp_name(obj, level), stretch_name(obj)};
                 b.writes = {first ? blur_temp_name(obj, level) : level_name(obj, level)};
                 b.taps = pair_for_bilinear(texel_taps);
-                const int a = lv.v_first ? 1 : 0, b_axis = 1 - a;
-                b.area_exponent[a] = first ? -1.0f : 1.0f;        // s_a^-1 at z, s_a^+1 at x
-                b.area_exponent[b_axis] = first ? 0.5f : -0.5f;   // s_b^(1/2) at z, s_b^(-1/2) at x
-                op.irradiance_area_exponent = {0.0f, 0.0f};
-                op.irradiance_area_exponent[b_axis] = -0.5f;
+                b.area_exponent[first_axis] = first ? -1.0f : 1.0f;       // s_a^-1 at z, s_a^+1 at x
+                b.area_exponent[second_axis] = first ? 0.5f : -0.5f;      // s_b^(1/2) at z, s_b^(-1/2) at x
                 if (!first) b.curvature_variance_mm2 = term.variance_mm2 + prev_var;
                 b.why = gname + ": adds " + fmt(lv.increment_mm2) + " mm^2, " + std::to_string(texel_taps.size()) +
                         "-texel kernel in " + std::to_string(b.taps.size()) + " bilinear fetches, " + size_note;
@@ -481,6 +482,9 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             prev_size = lv.size;
             prev = level_name(obj, level);
         }
+        // The chain's textures carry the row weight s_b^(-1/2) of the second blur axis from the
+        // irradiance pass on (the area weights above); without a blurred level there is none.
+        if (!op.levels.empty()) op.irradiance_area_exponent[second_axis] = -0.5f;
         // What the unblurred Gaussians cost at a hard shadow edge, against the whole profile's
         // physical response. Part of their weight may come from the irradiance texture instead of
         // the pixel: its bilinear lookup of box-filtered texels is a kernel about a texel wide
