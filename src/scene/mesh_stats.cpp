@@ -72,7 +72,9 @@ std::vector<ObjectStats> compute_scene_stats(const Scene& scene) {
         s.mm_per_uv_v = weighted_median(sv);
         s.ln_stretch_spread_u = weighted_log_spread(su);
         s.ln_stretch_spread_v = weighted_log_spread(sv);
-        s.thickness = measure_thickness(obj);
+        // Thickness (ray casts from every vertex) serves only transmission, which needs the
+        // profile's transmittance table: objects without one do not pay for it at start-up.
+        if (obj.material.profile && obj.material.profile->transmittance) s.thickness = measure_thickness(obj);
         s.center = 0.5f * (lo + hi);
         s.radius = 0.5f * glm::length(hi - lo);
         out.push_back(s);
