@@ -121,7 +121,7 @@ int main(int argc, char** argv) {
         if (!dump_dir.empty()) {
             std::filesystem::create_directories(dump_dir);
             for (const auto& name : renderer.resource_names()) {
-                if (name == "ldr" || name == "depth" || name.rfind("blur-temp", 0) == 0) continue;
+                if (name == render::ldr_name() || name == render::camera_depth_name() || name.rfind("blur-temp", 0) == 0) continue;
                 scene::write_exr(std::filesystem::path(dump_dir) / (file_safe(name) + ".exr"), renderer.read_resource(name));
             }
         }

@@ -666,7 +666,7 @@ void Viewer::build_panel(const render::FramePlan& plan) {
     if (ImGui::BeginCombo("view", current.c_str())) {
         if (ImGui::Selectable("final", view_.empty())) view_.clear();
         for (const auto& n : renderer_->resource_names())
-            if (n != "ldr" && ImGui::Selectable(n.c_str(), n == view_)) view_ = n;
+            if (n != render::ldr_name() && ImGui::Selectable(n.c_str(), n == view_)) view_ = n;
         ImGui::EndCombo();
     }
     if (!view_.empty()) ImGui::TextWrapped("%s", view_note_.c_str());
@@ -716,7 +716,7 @@ void Viewer::record_frame(uint32_t index, const render::FramePlan& plan, bool ca
     barrier(VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, 0,
             VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
 
-    gpu::Image* source = &renderer_->image("ldr");
+    gpu::Image* source = &renderer_->image(render::ldr_name());
     if (!view_.empty() && view_image_) source = view_image_.get();
     const VkExtent2D se = source->extent();
     VkImageBlit blit{};

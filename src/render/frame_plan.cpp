@@ -39,6 +39,23 @@ std::string fmt(double v, int precision = 3) {
 
 std::string rgb_str(const sss::Rgb& c) { return "(" + fmt(c[0]) + ", " + fmt(c[1]) + ", " + fmt(c[2]) + ")"; }
 
+// Declarations of the images passes use (ResourceDesc): an image, then one use of it. Formats by
+// what the image holds: linear colour RGBA16F, the baked surface RGBA32F (positions and
+// directions, to match the rasterised pass' 32-bit interpolants), depth D32F.
+ResourceDesc image_of(std::string name, ImageFormat format, uint32_t width, uint32_t height, bool kept = false) {
+    return {std::move(name), format, width, height, Access::Sampled, kept};
+}
+ResourceDesc color_image(std::string name, uint32_t width, uint32_t height, bool kept = false) {
+    return image_of(std::move(name), ImageFormat::Rgba16f, width, height, kept);
+}
+ResourceDesc used_as(ResourceDesc r, Access access) {
+    r.access = access;
+    return r;
+}
+ResourceDesc sampled(const ResourceDesc& r) { return used_as(r, Access::Sampled); }
+ResourceDesc color_target(const ResourceDesc& r) { return used_as(r, Access::ColorAttachment); }
+ResourceDesc depth_target(const ResourceDesc& r) { return used_as(r, Access::DepthAttachment); }  // written, or read by the depth test
+
 // Screen radius in pixels of a world-space sphere seen by the camera.
 double screen_radius_px(const Camera& cam, const RenderOptions& o, glm::vec3 center, float radius) {
     if (cam.orthographic) return radius / (0.5 * cam.ortho_height) * 0.5 * o.height;
@@ -190,25 +207,37 @@ uint32_t ceil_pow2(double x) {
     return e >= 31.0 ? uint32_t(1) << 31 : uint32_t(1) << int(std::max(e, 0.0));
 }
 
-const char* pass_kind_name(PassKind kind) {
-    switch (kind) {
-        case PassKind::Shadow: return "shadow";
-        case PassKind::Stretch: return "stretch";
-        case PassKind::StretchDilate: return "stretch-dilate";
-        case PassKind::Transmission: return "transmission";
-        case PassKind::Surface: return "surface";
-        case PassKind::Irradiance: return "irradiance";
-        case PassKind::IrradianceAtlas: return "irradiance-atlas";
-        case PassKind::BlurU: return "blur-u";
-        case PassKind::BlurV: return "blur-v";
-        case PassKind::Exitance: return "exitance";
-        case PassKind::Final: return "final";
-        case PassKind::Tonemap: return "tonemap";
-        case PassKind::FloorCopy: return "floor-copy";
+const char* image_format_name(ImageFormat format) {
+    switch (format) {
+        case ImageFormat::Rgba16f: return "rgba16f";
+        case ImageFormat::Rgba32f: return "rgba32f";
+        case ImageFormat::Rgba8: return "rgba8";
+        case ImageFormat::Depth32f: return "d32f";
     }
     return "?";
 }
 
+const char* access_name(Access access) {
+    switch (access) {
+        case Access::Sampled: return "sampled";
+        case Access::ColorAttachment: return "color-attachment";
+        case Access::DepthAttachment: return "depth-attachment";
+        case Access::Storage: return "storage";
+        case Access::Transfer: return "transfer";
+    }
+    return "?";
+}
+
+const ResourceDesc* PlannedPass::find_read(const std::string& resource) const {
+    for (const auto& r : reads)
+        if (r.name == resource) return &r;
+    return nullptr;
+}
+
+
+std::string hdr_name() { return "hdr"; }
+std::string ldr_name() { return "ldr"; }
+std::string camera_depth_name() { return "depth"; }
 std::string shadow_map_name(int slot) { return "shadow-map[" + std::to_string(slot) + "]"; }
 std::string stretch_name(const Object& o) { return "stretch[" + o.name + "]"; }
 std::string irradiance_name(const Object& o) { return "irradiance[" + o.name + "]"; }
@@ -216,6 +245,11 @@ std::string level_name(const Object& o, int level) { return "level[" + o.name + 
 std::string blur_temp_name(const Object& o, int level) { return "blur-temp[" + o.name + "][" + std::to_string(level) + "]"; }
 std::string exitance_name(const Object& o) { return "exitance[" + o.name + "]"; }
 std::string transmitted_name(const Object& o) { return "transmitted[" + o.name + "]"; }
+
+namespace {
+// Level k of an object's Gaussian chain, size^2 (PlannedLevel::size).
+ResourceDesc level_image(const Object& o, int level, uint32_t size) { return color_image(level_name(o, level), size, size); }
+}  // namespace
 
 sss::Rgb transmission_share(const Scene& scene, const ObjectStats& st, int oi, int li) {
     sss::Rgb share{0, 0, 0};
@@ -281,7 +315,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         PlannedPass p{PassKind::Shadow, name};
         p.light = l;
         p.width = p.height = uint32_t(light.shadow_map_size);
-        p.writes = {shadow_map_name(slot)};
+        p.writes = {depth_target(image_of(shadow_map_name(slot), ImageFormat::Depth32f, p.width, p.height, true))};
         p.why = "light " + std::to_string(l) + " casts shadows";
         plan.passes.push_back(p);
     }
@@ -296,8 +330,11 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             map_texel_world = map_texel_world > 0 ? std::min(map_texel_world, t) : t;
         }
     }
-    std::vector<std::string> shadow_reads;
-    for (int s = 0; s < int(plan.shadowed_lights.size()); ++s) shadow_reads.push_back(shadow_map_name(s));
+    std::vector<ResourceDesc> shadow_reads;  // drawn this frame or kept from an earlier one
+    for (int s = 0; s < int(plan.shadowed_lights.size()); ++s) {
+        const uint32_t size = uint32_t(scene.lights[plan.shadowed_lights[s]].shadow_map_size);
+        shadow_reads.push_back(image_of(shadow_map_name(s), ImageFormat::Depth32f, size, size, true));
+    }
 
     // 2. Texture-space diffusion per object with a profile.
     for (int oi = 0; oi < int(scene.objects.size()); ++oi) {
@@ -338,6 +375,11 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         auto texel_mm_at = [&](uint32_t size) { return std::sqrt(st.mm_per_uv_u * st.mm_per_uv_v) / size; };
         op.texel_mm = texel_mm_at(N);
         op.stretch_size = obj.is_static ? kStaticStretchSize : N;
+        // The images of the object's chain (levels: level_image below).
+        const ResourceDesc irradiance = color_image(irradiance_name(obj), N, N);
+        const ResourceDesc transmitted = color_image(transmitted_name(obj), N, N);
+        const ResourceDesc stretch = color_image(stretch_name(obj), op.stretch_size, op.stretch_size, obj.is_static);
+        const ResourceDesc stretch_raw = color_image(stretch_name(obj) + "-raw", op.stretch_size, op.stretch_size);
 
         // Stretch map: static meshes keep the one from an earlier frame.
         const bool stretch_ready = oi < int(state.stretch_ready.size()) && state.stretch_ready[oi];
@@ -347,14 +389,14 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             PlannedPass s{PassKind::Stretch, "stretch" + tag};
             s.object = oi;
             s.width = s.height = op.stretch_size;
-            s.writes = {stretch_name(obj) + "-raw"};
+            s.writes = {color_target(stretch_raw)};
             s.why = obj.is_static ? "static mesh: made once, kept for later frames" : "deforming mesh: every frame";
             plan.passes.push_back(s);
             PlannedPass d{PassKind::StretchDilate, "stretch-dilate" + tag};
             d.object = oi;
             d.width = d.height = op.stretch_size;
-            d.reads = {stretch_name(obj) + "-raw"};
-            d.writes = {stretch_name(obj)};
+            d.reads = {sampled(stretch_raw)};
+            d.writes = {color_target(stretch)};
             d.why = "pads chart borders so blur taps near seams see a valid stretch";
             plan.passes.push_back(d);
         }
@@ -370,7 +412,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         // the same for every level (see the area weights below).
         const bool v_first = options.stretch_correction && st.ln_stretch_spread_v < st.ln_stretch_spread_u - 1e-3;
         const int first_axis = v_first ? 1 : 0, second_axis = 1 - first_axis;
-        std::string prev = irradiance_name(obj);
+        ResourceDesc prev = irradiance;
         for (int g = 0; g < int(profile->gaussians.size()); ++g) {
             const auto& term = profile->gaussians[g];
             const double sigma = std::sqrt(term.variance_mm2);
@@ -451,6 +493,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             lv.v_first = v_first;
             const std::array<PassKind, 2> order = lv.v_first ? std::array{PassKind::BlurV, PassKind::BlurU}
                                                              : std::array{PassKind::BlurU, PassKind::BlurV};
+            ResourceDesc temp;  // the first pass' output, the second's input
             for (int pass_index = 0; pass_index < 2; ++pass_index) {
                 const PassKind kind = order[pass_index];
                 const bool u = kind == PassKind::BlurU, first = pass_index == 0;
@@ -463,8 +506,11 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                 // The first pass reduces its own axis only; the second gives size^2.
                 b.width = first && !u ? prev_size : lv.size;
                 b.height = first && u ? prev_size : lv.size;
-                b.reads = {first ? prev : blur_temp_name(obj, level), stretch_name(obj)};
-                b.writes = {first ? blur_temp_name(obj, level) : level_name(obj, level)};
+                const ResourceDesc out = first ? color_image(blur_temp_name(obj, level), b.width, b.height)
+                                               : level_image(obj, level, lv.size);
+                b.reads = {sampled(first ? prev : temp), sampled(stretch)};
+                b.writes = {color_target(out)};
+                if (first) temp = out;
                 b.taps = pair_for_bilinear(texel_taps);
                 b.area_exponent[first_axis] = first ? -1.0f : 1.0f;       // s_a^-1 at z, s_a^+1 at x
                 b.area_exponent[second_axis] = first ? 0.5f : -0.5f;      // s_b^(1/2) at z, s_b^(-1/2) at x
@@ -480,7 +526,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             op.levels.push_back(lv);
             prev_var = term.variance_mm2;
             prev_size = lv.size;
-            prev = level_name(obj, level);
+            prev = level_image(obj, level, lv.size);
         }
         // The chain's textures carry the row weight s_b^(-1/2) of the second blur axis from the
         // irradiance pass on (the area weights above); without a blurred level there is none.
@@ -567,7 +613,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                     t.object = oi;
                     t.width = t.height = N;
                     t.reads = shadow_reads;
-                    t.writes = {transmitted_name(obj)};
+                    t.writes = {color_target(transmitted)};
                     t.why = (options.transmission == Transmission::On ? "forced on by the options; " : std::string()) +
                             "light through thin parts from the shadow maps' depth and the profile's transmittance table (" +
                             facts + ")";
@@ -592,13 +638,16 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             irr.object = oi;
             irr.width = irr.height = N;
             irr.reads = shadow_reads;
-            if (op.transmission()) irr.reads.push_back(transmitted_name(obj));
-            irr.writes = {irradiance_name(obj)};
+            if (op.transmission()) irr.reads.push_back(sampled(transmitted));
+            irr.writes = {color_target(irradiance)};
             std::vector<PlannedPass> passes;
             if (baked) {
-                std::vector<std::string> surface;
-                for (int a = 0; a < kSurfaceAttachments; ++a) surface.push_back(surface_name(obj, a));
-                surface.push_back(surface_mask_name(obj));
+                // Kept: baked once per irradiance size. The irradiance pass samples the attachments
+                // (texelFetch) and reads the mask by its depth test.
+                std::vector<ResourceDesc> surface;
+                for (int a = 0; a < kSurfaceAttachments; ++a)
+                    surface.push_back(image_of(surface_name(obj, a), ImageFormat::Rgba32f, N, N, true));
+                const ResourceDesc mask = image_of(surface_mask_name(obj), ImageFormat::Depth32f, N, N, true);
                 const bool ready = oi < int(state.surface_size.size()) && state.surface_size[oi] == N;
                 if (ready) {
                     plan.left_out.push_back({"surface" + tag, "static mesh: surface atlas at " + std::to_string(N) +
@@ -607,12 +656,14 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                     PlannedPass bake{PassKind::Surface, "surface" + tag};
                     bake.object = oi;
                     bake.width = bake.height = N;
-                    bake.writes = surface;
+                    for (const auto& a : surface) bake.writes.push_back(color_target(a));
+                    bake.writes.push_back(depth_target(mask));
                     bake.why = "static mesh: position, normal, tangent frame and texel footprint per texel (object space), "
                                "rasterised once and kept (again only if the irradiance size changes)";
                     passes.push_back(bake);
                 }
                 irr.reads.insert(irr.reads.end(), surface.begin(), surface.end());
+                irr.reads.push_back(depth_target(mask));
                 irr.why = op.size_why + "; over the baked surface's texels: " + std::to_string(obj.mesh.indices.size() / 3) +
                           " triangles are not rasterised per frame; the " + fmt(100 * (1 - st.uv_coverage)) +
                           " % of texels outside every chart are skipped (the bake's depth mask)";
@@ -632,10 +683,10 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             e.object = oi;
             e.width = e.height = N;
             e.reads = shadow_reads;
-            if (op.transmission()) e.reads.push_back(transmitted_name(obj));
-            for (int l = 0; l < int(op.levels.size()); ++l) e.reads.push_back(level_name(obj, l));
-            if (op.uses_texture_weight()) e.reads.push_back(irradiance_name(obj));
-            e.writes = {exitance_name(obj)};
+            if (op.transmission()) e.reads.push_back(sampled(transmitted));
+            for (int l = 0; l < int(op.levels.size()); ++l) e.reads.push_back(level_image(obj, l, op.levels[l].size));
+            if (op.uses_texture_weight()) e.reads.push_back(sampled(irradiance));
+            e.writes = {color_target(color_image(exitance_name(obj), N, N))};
             e.why = "requested: diffuse exitance in texture space (energy checks, --dump-passes)";
             plan.passes.push_back(e);
         }
@@ -650,11 +701,14 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
     for (const auto& op : plan.objects) {
         if (!op.texture_space) continue;
         const Object& obj = scene.objects[op.object];
-        for (int l = 0; l < int(op.levels.size()); ++l) fin.reads.push_back(level_name(obj, l));
-        if (op.uses_texture_weight()) fin.reads.push_back(irradiance_name(obj));
-        if (op.transmission()) fin.reads.push_back(transmitted_name(obj));
+        const uint32_t N = op.irradiance_size;
+        for (int l = 0; l < int(op.levels.size()); ++l) fin.reads.push_back(level_image(obj, l, op.levels[l].size));
+        if (op.uses_texture_weight()) fin.reads.push_back(color_image(irradiance_name(obj), N, N));
+        if (op.transmission()) fin.reads.push_back(color_image(transmitted_name(obj), N, N));
     }
-    fin.writes = {"hdr", "depth"};
+    const ResourceDesc hdr = color_image(hdr_name(), options.width, options.height);
+    fin.writes = {color_target(hdr),
+                  depth_target(image_of(camera_depth_name(), ImageFormat::Depth32f, options.width, options.height))};
     fin.why = options.specular ? "diffuse + specular into linear HDR" : "diffuse only (specular layer off)";
     plan.passes.push_back(fin);
     if (!options.specular) plan.left_out.push_back({"specular", "switched off by the options"});
@@ -662,8 +716,8 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
     PlannedPass tm{PassKind::Tonemap, "tonemap"};
     tm.width = options.width;
     tm.height = options.height;
-    tm.reads = {"hdr"};
-    tm.writes = {"ldr"};
+    tm.reads = {sampled(hdr)};
+    tm.writes = {color_target(image_of(ldr_name(), ImageFormat::Rgba8, options.width, options.height))};
     tm.why = "exposure, filmic curve, sRGB encoding for PNG and display";
     plan.passes.push_back(tm);
 
@@ -674,8 +728,8 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             PlannedPass f{PassKind::FloorCopy, "floor-copy[" + obj.name + "]"};
             f.object = op.object;
             f.width = f.height = op.irradiance_size;
-            f.reads = {irradiance_name(obj)};
-            f.writes = {"floor-copy-target[" + obj.name + "]"};
+            f.reads = {color_image(irradiance_name(obj), f.width, f.height)};
+            f.writes = {color_target(color_image("floor-copy-target[" + obj.name + "]", f.width, f.height))};
             f.why = "benchmark floor: one texelFetch per texel of the irradiance texture";
             plan.passes.push_back(f);
             break;
@@ -719,10 +773,23 @@ nlohmann::json FramePlan::to_json() const {
     j["width"] = options.width;
     j["height"] = options.height;
     j["passes"] = nlohmann::json::array();
+    auto names = [](const std::vector<ResourceDesc>& rs) {
+        std::vector<std::string> n;
+        for (const auto& r : rs) n.push_back(r.name);
+        return n;
+    };
+    auto described = [](const std::vector<ResourceDesc>& rs) {
+        nlohmann::json a = nlohmann::json::array();
+        for (const auto& r : rs)
+            a.push_back({{"name", r.name}, {"format", image_format_name(r.format)}, {"width", r.width},
+                         {"height", r.height}, {"access", access_name(r.access)}, {"kept", r.kept}});
+        return a;
+    };
     for (const auto& p : passes)
         j["passes"].push_back({{"name", p.name}, {"kind", pass_kind_name(p.kind)}, {"width", p.width},
-                               {"height", p.height}, {"reads", p.reads}, {"writes", p.writes}, {"why", p.why},
-                               {"taps", p.taps.size()}});
+                               {"height", p.height}, {"reads", names(p.reads)}, {"writes", names(p.writes)},
+                               {"read_images", described(p.reads)}, {"written_images", described(p.writes)},
+                               {"why", p.why}, {"taps", p.taps.size()}});
     j["objects"] = nlohmann::json::array();
     for (const auto& op : objects)
         j["objects"].push_back({{"object", op.object}, {"texture_space", op.texture_space},

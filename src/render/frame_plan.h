@@ -47,6 +47,9 @@ struct RenderOptions {
     double edge_error_budget = 0.03;
 };
 
+// A pass kind: what a planned pass draws. Adding one: the kind and its name here, its plan entry
+// in make_frame_plan (with its images declared, ResourceDesc) and its recorder in renderer.cpp
+// (PassRecording, listed in its table); images, layouts and barriers follow from the declarations.
 enum class PassKind {
     Shadow, Stretch, StretchDilate,
     Transmission,     // light through thin parts (issue 10), before the irradiance pass
@@ -55,19 +58,70 @@ enum class PassKind {
     IrradianceAtlas,  // a full-atlas pass over the baked surface's texels (static meshes)
     BlurU, BlurV, Exitance, Final, Tonemap, FloorCopy
 };
-const char* pass_kind_name(PassKind kind);
+inline const char* pass_kind_name(PassKind kind) {
+    switch (kind) {
+        case PassKind::Shadow: return "shadow";
+        case PassKind::Stretch: return "stretch";
+        case PassKind::StretchDilate: return "stretch-dilate";
+        case PassKind::Transmission: return "transmission";
+        case PassKind::Surface: return "surface";
+        case PassKind::Irradiance: return "irradiance";
+        case PassKind::IrradianceAtlas: return "irradiance-atlas";
+        case PassKind::BlurU: return "blur-u";
+        case PassKind::BlurV: return "blur-v";
+        case PassKind::Exitance: return "exitance";
+        case PassKind::Final: return "final";
+        case PassKind::Tonemap: return "tonemap";
+        case PassKind::FloorCopy: return "floor-copy";
+    }
+    return "?";
+}
 
 // Powers of two from a real size in texels: the nearest in log2, and the smallest >= x. 1 for
 // x <= 1 or NaN, 2^31 for x >= 2^31 (the plan clamps them to its own ranges afterwards).
 uint32_t round_pow2(double x);
 uint32_t ceil_pow2(double x);
 
+// Formats of the images the plan declares; the renderer maps each to one VkFormat (vk_format).
+enum class ImageFormat {
+    Rgba16f,   // linear colour: irradiance, blur levels, stretch, HDR
+    Rgba32f,   // the baked surface: positions and directions (matches 32-bit interpolants)
+    Rgba8,     // the tone-mapped frame (sRGB-encoded by the shader)
+    Depth32f,  // depth: shadow maps, the camera's depth, the bake's coverage mask
+};
+const char* image_format_name(ImageFormat format);
+
+// How a pass uses an image. The renderer derives from it the image's usage flags, its layout
+// during the pass and the barrier before it; a recorder binds what its pass declares.
+//   Sampled          read in a shader through a sampler (texture, texelFetch)
+//   ColorAttachment  written as a colour target (cleared first)
+//   DepthAttachment  written: depth target, cleared to 1; read: depth test only (loaded, not written)
+//   Storage          image load/store (none of today's passes)
+//   Transfer         copy source (read) or destination (write)
+enum class Access { Sampled, ColorAttachment, DepthAttachment, Storage, Transfer };
+const char* access_name(Access access);
+
+// One image a pass reads or writes, described fully: the renderer creates images and orders
+// their uses from these alone (no table of formats by name).
+struct ResourceDesc {
+    std::string name;               // unique in the frame, e.g. "level[bust][2]" (names below)
+    ImageFormat format = ImageFormat::Rgba16f;
+    uint32_t width = 0, height = 0;
+    Access access = Access::Sampled;
+    // Kept across frames: a later plan may read it without writing it (shadow maps, stretch maps
+    // and baked surfaces of static meshes). Any other image is written earlier in every frame
+    // that reads it.
+    bool kept = false;
+};
+
 struct PlannedPass {
     PassKind kind;
     std::string name;               // unique in the frame, e.g. "blur-u[bust][2]"
     int object = -1, light = -1, level = -1;
     uint32_t width = 0, height = 0;
-    std::vector<std::string> reads, writes;  // resource names
+    // What the pass reads and writes, in the order its recorder binds them (see renderer.cpp).
+    std::vector<ResourceDesc> reads, writes;
+    const ResourceDesc* find_read(const std::string& resource) const;  // nullptr: not read
     std::string why;
     std::vector<BlurTap> taps;      // blur passes
     // Blur passes: the output is scaled by (s_u / s_u_typ)^e[0] (s_v / s_v_typ)^e[1], s the stretch
@@ -162,6 +216,9 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                           const PlanState& state);
 
 // Resource names, shared by the plan and the renderer.
+std::string hdr_name();            // the camera pass' linear HDR target
+std::string ldr_name();            // the tone-mapped frame (PNG, swapchain)
+std::string camera_depth_name();   // the camera pass' depth buffer
 std::string shadow_map_name(int slot);
 std::string stretch_name(const Object& o);
 std::string irradiance_name(const Object& o);

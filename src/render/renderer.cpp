@@ -36,21 +36,46 @@ namespace render {
 
 namespace {
 
+// The placeholders bound where a pass declares no image (black levels, unshadowed lights).
 constexpr VkFormat kColorFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
 constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
-constexpr VkFormat kLdrFormat = VK_FORMAT_R8G8B8A8_UNORM;
-// The baked surface holds positions and directions: 32-bit floats, so the irradiance read from it
-// matches the rasterised pass' (whose interpolants are 32-bit) to rounding.
-constexpr VkFormat kSurfaceFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
 
-bool starts_with(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
+// Layout, stage, access and usage flag of an image during a pass, from how the pass declares it.
+struct ImageUse {
+    VkImageLayout layout;
+    VkPipelineStageFlags2 stage;
+    VkAccessFlags2 access;
+    VkImageUsageFlags usage;
+};
+ImageUse image_use(Access a, bool write) {
+    constexpr VkPipelineStageFlags2 depth_tests =
+        VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
+    switch (a) {
+        case Access::Sampled:
+            return {VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+                    VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, VK_IMAGE_USAGE_SAMPLED_BIT};
+        case Access::ColorAttachment:
+            return {VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                    write ? VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT : VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT,
+                    VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT};
+        case Access::DepthAttachment:  // written: cleared and tested; read: the depth test only
+            return {VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, depth_tests,
+                    VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | (write ? VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT : 0),
+                    VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT};
+        case Access::Storage:
+            return {VK_IMAGE_LAYOUT_GENERAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                    VK_ACCESS_2_SHADER_STORAGE_READ_BIT | (write ? VK_ACCESS_2_SHADER_WRITE_BIT : 0),
+                    VK_IMAGE_USAGE_STORAGE_BIT};
+        case Access::Transfer:
+            return {write ? VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL : VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                    VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, write ? VK_ACCESS_2_TRANSFER_WRITE_BIT : VK_ACCESS_2_TRANSFER_READ_BIT,
+                    VkImageUsageFlags(write ? VK_IMAGE_USAGE_TRANSFER_DST_BIT : VK_IMAGE_USAGE_TRANSFER_SRC_BIT)};
+    }
+    throw gpu::VulkanError("unknown image access", VK_ERROR_UNKNOWN);
+}
 
-// Format of each image the plan names (frame_plan.h's resource names).
-VkFormat format_of(const std::string& name) {
-    if (name == "ldr") return kLdrFormat;
-    if (name == "depth" || starts_with(name, "shadow-map") || starts_with(name, "surface-mask")) return kDepthFormat;
-    if (starts_with(name, "surface[")) return kSurfaceFormat;
-    return kColorFormat;
+std::string describe(const ResourceDesc& r) {
+    return r.name + " (" + image_format_name(r.format) + " " + std::to_string(r.width) + "x" + std::to_string(r.height) + ")";
 }
 constexpr uint32_t kTapBlockStride = 512;  // >= sizeof(TapBlock) and any minUniformBufferOffsetAlignment
 constexpr uint32_t kMaxTapBlocks = 128;
@@ -82,9 +107,9 @@ VkRenderingAttachmentInfo attachment(VkImageView view, VkImageLayout layout, VkC
 // Dynamic rendering into `colors` (cleared to clear_color) and an optional depth attachment,
 // cleared to 1 or, with load_depth, kept as it is and only tested against (the irradiance pass
 // over the baked surface's mask).
-void begin_rendering(VkCommandBuffer cmd, std::initializer_list<gpu::Image*> colors, gpu::Image* depth,
+void begin_rendering(VkCommandBuffer cmd, const std::vector<gpu::Image*>& colors, gpu::Image* depth,
                      VkClearColorValue clear_color, bool load_depth = false) {
-    const VkExtent2D extent = colors.size() ? (*colors.begin())->extent() : depth->extent();
+    const VkExtent2D extent = colors.size() ? colors.front()->extent() : depth->extent();
     std::vector<VkRenderingAttachmentInfo> c;
     VkRenderingAttachmentInfo d{};
     VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
@@ -358,7 +383,8 @@ void Renderer::check_frame_memory(const FramePlan& plan) const {
                                        ", larger than the device's limit of " + std::to_string(max_side) + " (" +
                                        ctx_.device_name() + ")",
                                    VK_ERROR_FORMAT_NOT_SUPPORTED);
-        for (const auto& w : pass.writes) bytes[w] = uint64_t(pass.width) * pass.height * gpu::bytes_per_pixel(format_of(w));
+        for (const auto& w : pass.writes)
+            bytes[w.name] = uint64_t(w.width) * w.height * gpu::bytes_per_pixel(vk_format(w.format));
     }
     uint64_t total = texture_bytes_ + uint64_t(plan.options.width) * plan.options.height * 4;  // + read-back staging
     for (const auto& [name, b] : bytes) total += b;
@@ -399,19 +425,74 @@ FramePlan Renderer::plan(const RenderOptions& options) const {
     return make_frame_plan(scene_, stats_, options, state);
 }
 
-gpu::Image& Renderer::ensure_image(const std::string& name, VkFormat format, uint32_t w, uint32_t h) {
-    auto it = images_.find(name);
-    if (it != images_.end() && it->second.desc().format == format && it->second.desc().width == w &&
-        it->second.desc().height == h)
-        return it->second;
+VkFormat vk_format(ImageFormat format) {
+    switch (format) {
+        case ImageFormat::Rgba16f: return VK_FORMAT_R16G16B16A16_SFLOAT;
+        case ImageFormat::Rgba32f: return VK_FORMAT_R32G32B32A32_SFLOAT;
+        case ImageFormat::Rgba8: return VK_FORMAT_R8G8B8A8_UNORM;
+        case ImageFormat::Depth32f: return VK_FORMAT_D32_SFLOAT;
+    }
+    throw gpu::VulkanError("unknown image format", VK_ERROR_FORMAT_NOT_SUPPORTED);
+}
+
+static bool image_matches(const gpu::Image& img, const ResourceDesc& d, VkImageUsageFlags usage) {
+    return img.desc().format == vk_format(d.format) && img.desc().width == d.width && img.desc().height == d.height &&
+           (img.desc().usage & usage) == usage;
+}
+
+gpu::Image& Renderer::ensure_image(const ResourceDesc& d, VkImageUsageFlags usage) {
+    auto it = images_.find(d.name);
+    if (it != images_.end() && image_matches(it->second, d, usage)) return it->second;
     if (it != images_.end()) {
         vkDeviceWaitIdle(ctx_.device());
         images_.erase(it);
     }
-    const bool depth = format == kDepthFormat;
-    VkImageUsageFlags usage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
-                              (depth ? VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT : VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT);
-    return images_.emplace(name, gpu::Image(ctx_, gpu::ImageDesc{name, format, w, h, usage})).first->second;
+    return images_.emplace(d.name, gpu::Image(ctx_, gpu::ImageDesc{d.name, vk_format(d.format), d.width, d.height, usage}))
+        .first->second;
+}
+
+// Every image of the frame from the plan's declarations alone: one format and size per name
+// (a plan that declares two is refused), usage the union of the plan's uses of it, plus
+// TRANSFER_SRC (read_resource, the viewer's blit) and, for kept images, SAMPLED (a later frame
+// may sample what this one only writes). An image read before any pass of the frame writes it
+// must be a kept one that an earlier frame made as declared.
+void Renderer::create_images(const FramePlan& plan) {
+    struct Declared {
+        ResourceDesc desc;
+        VkImageUsageFlags usage = VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+        bool written = false;
+    };
+    std::map<std::string, Declared> declared;
+    std::vector<std::string> order;
+    auto declare = [&](const PlannedPass& pass, const ResourceDesc& r, bool write) {
+        auto [it, fresh] = declared.try_emplace(r.name, Declared{r});
+        Declared& d = it->second;
+        if (fresh) order.push_back(r.name);
+        if (d.desc.format != r.format || d.desc.width != r.width || d.desc.height != r.height || d.desc.kept != r.kept)
+            throw gpu::VulkanError("pass " + pass.name + " declares " + describe(r) + ", an earlier pass " + describe(d.desc),
+                                   VK_ERROR_FORMAT_NOT_SUPPORTED);
+        if (!write && !d.written && !r.kept)
+            throw gpu::VulkanError("pass " + pass.name + " reads " + r.name + " before any pass of the frame writes it",
+                                   VK_ERROR_UNKNOWN);
+        d.usage |= image_use(r.access, write).usage | (r.kept ? VK_IMAGE_USAGE_SAMPLED_BIT : 0);
+        d.written = d.written || write;
+    };
+    for (const auto& pass : plan.passes) {
+        for (const auto& r : pass.reads) declare(pass, r, false);
+        for (const auto& w : pass.writes) declare(pass, w, true);
+    }
+    for (const auto& name : order) {
+        const Declared& d = declared.at(name);
+        if (d.written) {
+            ensure_image(d.desc, d.usage);
+            continue;
+        }
+        const auto it = images_.find(name);
+        if (it == images_.end() || !image_matches(it->second, d.desc, d.usage))
+            throw gpu::VulkanError("the plan reads the kept image " + describe(d.desc) +
+                                       (it == images_.end() ? ", which no earlier frame made" : ", which an earlier frame made differently"),
+                                   VK_ERROR_UNKNOWN);
+    }
 }
 
 gpu::Image& Renderer::image(const std::string& name) {
@@ -498,7 +579,9 @@ void Renderer::update_uniforms(const FramePlan& plan) {
     }
 }
 
-VkDescriptorSet Renderer::object_set(const FramePlan& plan, int oi, bool with_levels, bool with_transmitted) {
+// The mesh passes' descriptor set for object `oi`: each image slot is bound to what the pass
+// declares it reads (the plan's names), else to a placeholder (black, or depth 1: unshadowed).
+VkDescriptorSet Renderer::object_set(const FramePlan& plan, const PlannedPass& pass, int oi) {
     auto& P = *pipelines_;
     VkDescriptorSet set = gpu::allocate_descriptor_set(ctx_, P.pool, P.mesh_set);
     const GpuObject& g = *objects_[oi];
@@ -507,28 +590,29 @@ VkDescriptorSet Renderer::object_set(const FramePlan& plan, int oi, bool with_le
     gpu::write_image(ctx_, set, 2, 0, (g.albedo ? g.albedo : P.white)->view(), P.linear_repeat);
     gpu::write_image(ctx_, set, 3, 0, (g.normal ? g.normal : P.white)->view(), P.linear_repeat);
     gpu::write_image(ctx_, set, 4, 0, (g.specular ? g.specular : P.white)->view(), P.linear_repeat);
+    auto declared = [&](const std::string& name) { return pass.find_read(name) != nullptr; };
     for (int s = 0; s < kMaxLights; ++s) {
-        VkImageView v = s < int(plan.shadowed_lights.size()) ? image(shadow_map_name(s)).view() : P.depth_one->view();
+        VkImageView v = declared(shadow_map_name(s)) ? image(shadow_map_name(s)).view() : P.depth_one->view();
         // Both passes filter over their footprint with bilinear compares (shadow_visibility).
         gpu::write_image(ctx_, set, 5, s, v, P.shadow_compare);
         gpu::write_image(ctx_, set, 6, s, v, P.nearest_clamp);  // depth values: thickness along the light
     }
     const ObjectPlan& op = plan.objects[oi];
     const Object& obj = scene_.objects[oi];
-    const bool levels = with_levels && op.texture_space;
+    // Camera levels: the blurred levels, then the irradiance itself (the unblurred share t).
     for (int k = 0; k < kMaxLevels; ++k) {
-        VkImageView v = !levels || k >= op.camera_level_count() ? P.black->view()
-                        : k < int(op.levels.size())             ? image(level_name(obj, k)).view()
-                                                                : image(irradiance_name(obj)).view();
-        gpu::write_image(ctx_, set, 7, k, v, P.linear_border);
+        const std::string name = !op.texture_space || k >= op.camera_level_count() ? std::string()
+                                 : k < int(op.levels.size())                      ? level_name(obj, k)
+                                                                                   : irradiance_name(obj);
+        gpu::write_image(ctx_, set, 7, k, declared(name) ? image(name).view() : P.black->view(), P.linear_border);
     }
-    gpu::write_image(ctx_, set, 9, 0,
-                     with_transmitted && op.transmission() ? image(transmitted_name(obj)).view() : P.black->view(),
-                     P.linear_border);
-    // The baked surface (read with texelFetch), where this frame's plan has one for the object.
-    const bool surface = op.texture_space && images_.count(surface_name(obj, 0));
-    for (int a = 0; a < kSurfaceAttachments; ++a)
-        gpu::write_image(ctx_, set, 8, a, surface ? image(surface_name(obj, a)).view() : P.black->view(), P.nearest_clamp);
+    const std::string transmitted = transmitted_name(obj);
+    gpu::write_image(ctx_, set, 9, 0, declared(transmitted) ? image(transmitted).view() : P.black->view(), P.linear_border);
+    // The baked surface (read with texelFetch).
+    for (int a = 0; a < kSurfaceAttachments; ++a) {
+        const std::string name = surface_name(obj, a);
+        gpu::write_image(ctx_, set, 8, a, declared(name) ? image(name).view() : P.black->view(), P.nearest_clamp);
+    }
     return set;
 }
 
@@ -548,47 +632,83 @@ VkDescriptorSet Renderer::post_set(VkImageView source, VkSampler source_sampler,
     return set;
 }
 
-void Renderer::record(VkCommandBuffer cmd, const FramePlan& plan) {
-    VK_CHECK(vkResetDescriptorPool(ctx_.device(), pipelines_->pool, 0));
-    update_uniforms(plan);
-    check_frame_memory(plan);
-    // Create every image the plan writes, at the size the pass runs.
-    for (const auto& pass : plan.passes)
-        for (const auto& w : pass.writes) ensure_image(w, format_of(w), pass.width, pass.height);
-    timer_.begin_frame(cmd);
-    uint32_t tap_block = 0;
-    for (const auto& pass : plan.passes) {
-        // Barriers from the declared reads and writes.
-        for (const auto& r : pass.reads) {
-            if (starts_with(r, "surface-mask"))  // read by the depth test, as an attachment
-                image(r).transition(cmd, VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
-                                    VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT,
-                                    VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT);
-            else
-                image(r).transition(cmd, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
-                                    VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
-        }
-        for (const auto& w : pass.writes) {
-            gpu::Image& img = image(w);
-            if (img.is_depth())
-                img.transition(cmd, VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
-                               VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT,
-                               VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
-            else
-                img.transition(cmd, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
-                               VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
-        }
-        timer_.begin(cmd, pass.name);
-        record_pass(cmd, plan, pass, tap_block);
-        timer_.end(cmd);
-    }
-}
+// What a pass' recorder works with: the pass and its declared images, the renderer's state and
+// the helpers the recorders share. record() has created every declared image and moved it to the
+// layout its declared use needs; a recorder only binds and draws.
+struct Renderer::PassRecording {
+    Renderer& r;
+    Pipelines& P;
+    VkCommandBuffer cmd;
+    const FramePlan& plan;
+    const PlannedPass& pass;
+    uint32_t& tap_block;
 
-void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const PlannedPass& pass, uint32_t& tap_block) {
-    auto& P = *pipelines_;
-    const VkClearColorValue transparent{{0, 0, 0, 0}};
-    auto mesh_spec = [&](int oi, bool texture_space, int level_count, bool exitance = false, bool transmission = false) {
-        const Material& m = scene_.objects[oi].material;
+    void run();
+
+    // The recorders, one per pass kind (the table in run()).
+    void shadow();
+    void surface();
+    void irradiance_atlas();
+    void stretch();
+    void transmission();
+    void irradiance();
+    void exitance();
+    void stretch_dilate();
+    void blur();
+    void floor_copy();
+    void camera();
+    void tonemap();
+
+    // --- helpers ---
+    gpu::Image& read(size_t i) { return r.image(pass.reads.at(i).name); }
+    gpu::Image& written(size_t i) { return r.image(pass.writes.at(i).name); }
+    // Attachments as declared: colour targets in declaration order, and one depth attachment
+    // (written: cleared to 1; read: loaded for the depth test).
+    std::vector<const ResourceDesc*> color_targets() const {
+        std::vector<const ResourceDesc*> c;
+        for (const auto& w : pass.writes)
+            if (w.access == Access::ColorAttachment) c.push_back(&w);
+        return c;
+    }
+    const ResourceDesc* depth_attachment(bool& loaded) const {
+        loaded = false;
+        for (const auto& w : pass.writes)
+            if (w.access == Access::DepthAttachment) return &w;
+        loaded = true;
+        for (const auto& rd : pass.reads)
+            if (rd.access == Access::DepthAttachment) return &rd;
+        return nullptr;
+    }
+    // The pipeline's attachment formats from the same declarations.
+    void attachment_formats(gpu::GraphicsPipelineDesc& d) const {
+        d.color_formats.clear();
+        for (const ResourceDesc* c : color_targets()) d.color_formats.push_back(vk_format(c->format));
+        bool loaded = false;
+        const ResourceDesc* depth = depth_attachment(loaded);
+        d.depth_format = depth ? vk_format(depth->format) : VK_FORMAT_UNDEFINED;
+    }
+    VkPipeline pipeline(const std::string& key, const std::function<gpu::GraphicsPipelineDesc()>& make) {
+        gpu::GraphicsPipelineDesc probe;
+        attachment_formats(probe);
+        std::string k = key;
+        for (VkFormat f : probe.color_formats) k += "|" + std::to_string(int(f));
+        k += "|" + std::to_string(int(probe.depth_format));
+        return r.pipeline_for(k, [&] {
+            auto d = make();
+            attachment_formats(d);
+            return d;
+        });
+    }
+    void begin(VkClearColorValue clear) {
+        std::vector<gpu::Image*> colors;
+        for (const ResourceDesc* c : color_targets()) colors.push_back(&r.image(c->name));
+        bool loaded = false;
+        const ResourceDesc* depth = depth_attachment(loaded);
+        begin_rendering(cmd, colors, depth ? &r.image(depth->name) : nullptr, clear, loaded);
+    }
+    gpu::SpecializationConstants mesh_spec(int oi, bool texture_space, int level_count, bool exitance = false,
+                                           bool transmission = false) const {
+        const Material& m = r.scene_.objects[oi].material;
         gpu::SpecializationConstants sc;
         sc.set(0, m.albedo_texture ? 1 : 0);
         sc.set(1, m.normal_texture ? 1 : 0);
@@ -598,7 +718,7 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
         sc.set(5, level_count);
         sc.set(6, plan.options.specular && m.specular_intensity > 0 ? 1 : 0);
         sc.set(7, exitance ? 1 : 0);
-        sc.set(8, int(scene_.lights.size()));
+        sc.set(8, int(r.scene_.lights.size()));
         for (int l = 0; l < kMaxLights; ++l) {
             const auto& sl = plan.shadowed_lights;
             const auto it = std::find(sl.begin(), sl.end(), l);
@@ -606,14 +726,14 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
         }
         sc.set(13, transmission ? 1 : 0);
         return sc;
-    };
-    auto spec_key = [](const gpu::SpecializationConstants& sc) {
+    }
+    static std::string spec_key(const gpu::SpecializationConstants& sc) {
         std::string k;
         for (int v : sc.values) k += "," + std::to_string(v);
         return k;
-    };
-    auto draw_object = [&](int oi, bool with_thickness = false) {
-        const GpuObject& g = *objects_[oi];
+    }
+    void draw_object(int oi, bool with_thickness = false) {
+        const GpuObject& g = *r.objects_[oi];
         VkDeviceSize offset = 0;
         VkBuffer vb = g.vertices.get();
         vkCmdBindVertexBuffers(cmd, 0, 1, &vb, &offset);
@@ -623,9 +743,9 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
         }
         vkCmdBindIndexBuffer(cmd, g.indices.get(), 0, VK_INDEX_TYPE_UINT32);
         vkCmdDrawIndexed(cmd, g.index_count, 1, 0, 0, 0);
-    };
-    auto mesh_desc = [&](std::span<const uint32_t> vs, std::span<const uint32_t> fs, gpu::SpecializationConstants sc,
-                         VkFormat color, bool depth) {
+    }
+    gpu::GraphicsPipelineDesc mesh_desc(std::span<const uint32_t> vs, std::span<const uint32_t> fs,
+                                        gpu::SpecializationConstants sc) const {
         gpu::GraphicsPipelineDesc d;
         d.vertex_spirv = vs;
         d.fragment_spirv = fs;
@@ -633,222 +753,261 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
         d.layout = P.mesh_layout;
         d.vertex_bindings = mesh_bindings();
         d.vertex_attributes = mesh_attributes();
-        d.color_formats = {color};
-        if (depth) {
-            d.depth_format = kDepthFormat;
-            d.depth_test = true;
-            d.cull = VK_CULL_MODE_BACK_BIT;
-        }
         return d;
-    };
-    auto post_desc = [&](std::span<const uint32_t> fs, VkFormat color) {
+    }
+    gpu::GraphicsPipelineDesc post_desc(std::span<const uint32_t> fs) const {
         gpu::GraphicsPipelineDesc d;
         d.vertex_spirv = spv(fullscreen_vert_spv);
         d.fragment_spirv = fs;
         d.layout = P.post_layout;
-        d.color_formats = {color};
         return d;
-    };
-    auto draw_post = [&](VkPipeline pipe, VkDescriptorSet set, const PostPush& push) {
+    }
+    void draw_post(VkPipeline pipe, VkDescriptorSet set, const PostPush& push) {
         vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
         vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, P.post_layout, 0, 1, &set, 0, nullptr);
         vkCmdPushConstants(cmd, P.post_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push), &push);
         vkCmdDraw(cmd, 3, 1, 0, 0);
-    };
-
-    switch (pass.kind) {
-        case PassKind::Shadow: {
-            gpu::Image& depth = image(pass.writes[0]);
-            const glm::mat4& light_clip = light_clip_.at(pass.light);  // from update_uniforms this frame
-            VkPipeline pipe = pipeline_for("shadow", [&] {
-                gpu::GraphicsPipelineDesc d;
-                d.vertex_spirv = spv(shadow_vert_spv);
-                d.layout = P.shadow_layout;
-                d.vertex_bindings = mesh_bindings();
-                d.vertex_attributes = {mesh_attributes()[0]};
-                d.depth_format = kDepthFormat;
-                d.depth_test = true;
-                d.depth_bias = true;
-                return d;
-            });
-            begin_rendering(cmd, {}, &depth, {});
-            vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
-            for (int oi = 0; oi < int(scene_.objects.size()); ++oi) {
-                const glm::mat4 m = light_clip * scene_.objects[oi].model;
-                vkCmdPushConstants(cmd, P.shadow_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
-                                   sizeof(m), &m);
-                draw_object(oi);
-            }
-            vkCmdEndRendering(cmd);
-            shadow_pending_.push_back({pass.light, {true, light_clip, scene_.lights[pass.light].shadow_map_size,
-                                                    int(std::find(plan.shadowed_lights.begin(), plan.shadowed_lights.end(), pass.light) -
-                                                        plan.shadowed_lights.begin())}});
-            break;
-        }
-        case PassKind::Surface: {
-            const int oi = pass.object;
-            std::vector<gpu::Image*> targets;
-            for (int a = 0; a < kSurfaceAttachments; ++a) targets.push_back(&image(pass.writes[a]));
-            gpu::Image& mask = image(surface_mask_name(scene_.objects[oi]));
-            VkPipeline pipe = pipeline_for("surface", [&] {
-                auto d = mesh_desc(spv(surface_vert_spv), spv(surface_frag_spv), {}, kSurfaceFormat, false);
-                d.color_formats.assign(kSurfaceAttachments, kSurfaceFormat);
-                // Depth 0 where a chart covers the texel (cleared to 1 elsewhere); every triangle
-                // passes (no culling, <=), so the last one drawn wins, as in the rasterised pass.
-                d.depth_format = kDepthFormat;
-                d.depth_test = true;
-                return d;
-            });
-            begin_rendering(cmd, {targets[0], targets[1], targets[2], targets[3], targets[4]}, &mask, transparent);
-            vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
-            draw_object(oi);
-            vkCmdEndRendering(cmd);
-            surface_pending_.push_back({oi, pass.width});
-            break;
-        }
-        case PassKind::IrradianceAtlas: {
-            const int oi = pass.object;
-            gpu::Image& target = image(pass.writes[0]);
-            gpu::Image& mask = image(surface_mask_name(scene_.objects[oi]));
-            const bool adds_transmitted = plan.objects[oi].transmission();
-            auto sc = mesh_spec(oi, false, 0, false, adds_transmitted);
-            VkPipeline pipe = pipeline_for("irradiance-atlas" + spec_key(sc), [&] {
-                gpu::GraphicsPipelineDesc d;
-                d.vertex_spirv = spv(fullscreen_vert_spv);
-                d.fragment_spirv = spv(irradiance_atlas_frag_spv);
-                d.specialization = sc;
-                d.layout = P.mesh_layout;
-                d.color_formats = {kColorFormat};
-                // Only texels the bake covered (mask 0 = the full-screen triangle's depth) are shaded.
-                d.depth_format = kDepthFormat;
-                d.depth_test = true;
-                d.depth_write = false;
-                d.depth_compare = VK_COMPARE_OP_EQUAL;
-                return d;
-            });
-            VkDescriptorSet set = object_set(plan, oi, false, adds_transmitted);
-            begin_rendering(cmd, {&target}, &mask, transparent, true);
-            vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
-            vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, P.mesh_layout, 0, 1, &set, 0, nullptr);
-            vkCmdDraw(cmd, 3, 1, 0, 0);
-            vkCmdEndRendering(cmd);
-            break;
-        }
-        case PassKind::Stretch:
-        case PassKind::Transmission:
-        case PassKind::Irradiance:
-        case PassKind::Exitance: {
-            const int oi = pass.object;
-            gpu::Image& target = image(pass.writes[0]);
-            const bool irr = pass.kind == PassKind::Irradiance, exitance = pass.kind == PassKind::Exitance;
-            const ObjectPlan& op = plan.objects[oi];
-            const bool adds_transmitted = (irr || exitance) && op.transmission();
-            auto sc = exitance ? mesh_spec(oi, true, op.camera_level_count(), true, adds_transmitted)
-                               : mesh_spec(oi, false, 0, false, adds_transmitted);
-            const bool transmission = pass.kind == PassKind::Transmission;
-            VkPipeline pipe = pipeline_for(std::string(pass_kind_name(pass.kind)) + spec_key(sc), [&] {
-                auto fs = exitance       ? spv(final_frag_spv)
-                          : irr          ? spv(irradiance_frag_spv)
-                          : transmission ? spv(transmission_frag_spv)
-                                         : spv(stretch_frag_spv);
-                auto d = mesh_desc(transmission ? spv(transmission_vert_spv) : spv(mesh_uv_vert_spv), fs, sc, kColorFormat, false);
-                if (transmission) {  // + the per-vertex thickness, binding 1, location 4
-                    d.vertex_bindings.push_back({1, sizeof(float), VK_VERTEX_INPUT_RATE_VERTEX});
-                    d.vertex_attributes.push_back({4, 1, VK_FORMAT_R32_SFLOAT, 0});
-                }
-                return d;
-            });
-            VkDescriptorSet set = object_set(plan, oi, exitance, adds_transmitted);
-            begin_rendering(cmd, {&target}, nullptr, transparent);
-            vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
-            vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, P.mesh_layout, 0, 1, &set, 0, nullptr);
-            const glm::vec4 push(float(pass.width), float(pass.height), 0, 0);
-            vkCmdPushConstants(cmd, P.mesh_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
-                               sizeof(push), &push);
-            draw_object(oi, transmission);
-            vkCmdEndRendering(cmd);
-            if (pass.kind == PassKind::Stretch && scene_.objects[oi].is_static) stretch_ready_pending_.push_back(oi);
-            break;
-        }
-        case PassKind::StretchDilate:
-        case PassKind::BlurU:
-        case PassKind::BlurV:
-        case PassKind::FloorCopy: {
-            const int oi = pass.object;
-            const ObjectStats& st = stats_[oi];
-            gpu::Image& target = image(pass.writes[0]);
-            PostPush push{};
-            push.target_size = glm::vec2(float(pass.width), float(pass.height));
-            push.constant_stretch = glm::vec2(float(st.mm_per_uv_u), float(st.mm_per_uv_v));
-            VkPipeline pipe;
-            VkDescriptorSet set;
-            if (pass.kind == PassKind::StretchDilate) {
-                pipe = pipeline_for("dilate", [&] { return post_desc(spv(dilate_frag_spv), kColorFormat); });
-                set = post_set(image(pass.reads[0]).view(), P.nearest_clamp, VK_NULL_HANDLE, 0);
-            } else if (pass.kind == PassKind::FloorCopy) {
-                pipe = pipeline_for("floor", [&] { return post_desc(spv(floor_copy_frag_spv), kColorFormat); });
-                set = post_set(image(pass.reads[0]).view(), P.nearest_clamp, VK_NULL_HANDLE, 0);
-            } else {
-                if (tap_block >= kMaxTapBlocks) throw gpu::VulkanError("too many blur passes in one frame", VK_ERROR_TOO_MANY_OBJECTS);
-                TapBlock tb{};
-                for (size_t i = 0; i < pass.taps.size() && i < size_t(kMaxTaps); ++i)
-                    tb.taps[i] = glm::vec4(pass.taps[i].offset_mm, pass.taps[i].weight, 0, 0);
-                P.taps.write(&tb, sizeof(tb), VkDeviceSize(tap_block) * kTapBlockStride);
-                push.direction = pass.kind == PassKind::BlurU ? glm::vec2(1, 0) : glm::vec2(0, 1);
-                const int tap_count = int(std::min(pass.taps.size(), size_t(kMaxTaps)));
-                push.use_stretch_map = plan.options.stretch_correction ? 1 : 0;
-                push.area_exponent = glm::vec2(pass.area_exponent[0], pass.area_exponent[1]);
-                push.curvature_axis = pass.kind == PassKind::BlurU ? glm::vec2(0, 1) : glm::vec2(1, 0);
-                push.curvature_variance = plan.options.stretch_correction ? float(pass.curvature_variance_mm2) : 0.0f;
-                if (!plan.options.stretch_correction)  // one isotropic scale for the whole atlas
-                    push.constant_stretch = glm::vec2(float(std::sqrt(st.mm_per_uv_u * st.mm_per_uv_v)));
-                // The tap count is a specialisation constant: a loop of fixed length is unrolled,
-                // which lavapipe runs 2.6x faster than the same loop bounded by a push constant.
-                pipe = pipeline_for("blur" + std::to_string(tap_count), [&] {
-                    auto d = post_desc(spv(blur_frag_spv), kColorFormat);
-                    d.specialization.set(0, tap_count);
-                    return d;
-                });
-                set = post_set(image(pass.reads[0]).view(), P.linear_border, image(pass.reads[1]).view(), tap_block);
-                ++tap_block;
-            }
-            begin_rendering(cmd, {&target}, nullptr, transparent);
-            draw_post(pipe, set, push);
-            vkCmdEndRendering(cmd);
-            break;
-        }
-        case PassKind::Final: {
-            gpu::Image& hdr = image("hdr");
-            gpu::Image& depth = image("depth");
-            const glm::vec3 bg = scene_.background;
-            begin_rendering(cmd, {&hdr}, &depth, {{bg.r, bg.g, bg.b, 1.0f}});
-            for (int oi = 0; oi < int(scene_.objects.size()); ++oi) {
-                const ObjectPlan& op = plan.objects[oi];
-                auto sc = mesh_spec(oi, op.texture_space, op.camera_level_count(), false, op.transmission());
-                VkPipeline pipe = pipeline_for("final" + spec_key(sc), [&] {
-                    return mesh_desc(spv(mesh_camera_vert_spv), spv(final_frag_spv), sc, kColorFormat, true);
-                });
-                VkDescriptorSet set = object_set(plan, oi, true, op.transmission());
-                vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
-                vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, P.mesh_layout, 0, 1, &set, 0, nullptr);
-                draw_object(oi);
-            }
-            vkCmdEndRendering(cmd);
-            break;
-        }
-        case PassKind::Tonemap: {
-            gpu::Image& ldr = image("ldr");
-            VkPipeline pipe = pipeline_for("tonemap", [&] { return post_desc(spv(tonemap_frag_spv), kLdrFormat); });
-            VkDescriptorSet set = post_set(image("hdr").view(), P.nearest_clamp, VK_NULL_HANDLE, 0);
-            PostPush push{};
-            push.target_size = glm::vec2(float(pass.width), float(pass.height));
-            push.exposure = plan.options.exposure;
-            begin_rendering(cmd, {&ldr}, nullptr, transparent);
-            draw_post(pipe, set, push);
-            vkCmdEndRendering(cmd);
-            break;
-        }
     }
+    // A full-screen pass from the pass' first read (nearest texels) into its target.
+    void copy_pass(const char* key, std::span<const uint32_t> fs) {
+        const ObjectStats& st = r.stats_[pass.object];
+        PostPush push{};
+        push.target_size = glm::vec2(float(pass.width), float(pass.height));
+        push.constant_stretch = glm::vec2(float(st.mm_per_uv_u), float(st.mm_per_uv_v));
+        VkPipeline pipe = pipeline(key, [&] { return post_desc(fs); });
+        VkDescriptorSet set = r.post_set(read(0).view(), P.nearest_clamp, VK_NULL_HANDLE, 0);
+        begin(kTransparent);
+        draw_post(pipe, set, push);
+        vkCmdEndRendering(cmd);
+    }
+    // The object's mesh rasterised into its UV atlas (mesh_uv.vert or transmission.vert).
+    void draw_into_atlas(std::span<const uint32_t> vs, std::span<const uint32_t> fs, const gpu::SpecializationConstants& sc,
+                         bool with_thickness = false) {
+        const int oi = pass.object;
+        VkPipeline pipe = pipeline(std::string(pass_kind_name(pass.kind)) + spec_key(sc), [&] {
+            auto d = mesh_desc(vs, fs, sc);
+            if (with_thickness) {  // + the per-vertex thickness, binding 1, location 4
+                d.vertex_bindings.push_back({1, sizeof(float), VK_VERTEX_INPUT_RATE_VERTEX});
+                d.vertex_attributes.push_back({4, 1, VK_FORMAT_R32_SFLOAT, 0});
+            }
+            return d;
+        });
+        VkDescriptorSet set = r.object_set(plan, pass, oi);
+        begin(kTransparent);
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, P.mesh_layout, 0, 1, &set, 0, nullptr);
+        const glm::vec4 push(float(pass.width), float(pass.height), 0, 0);
+        vkCmdPushConstants(cmd, P.mesh_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
+                           &push);
+        draw_object(oi, with_thickness);
+        vkCmdEndRendering(cmd);
+    }
+    static constexpr VkClearColorValue kTransparent{{0, 0, 0, 0}};
+};
+
+void Renderer::record(VkCommandBuffer cmd, const FramePlan& plan) {
+    VK_CHECK(vkResetDescriptorPool(ctx_.device(), pipelines_->pool, 0));
+    update_uniforms(plan);
+    check_frame_memory(plan);
+    create_images(plan);
+    timer_.begin_frame(cmd);
+    uint32_t tap_block = 0;
+    for (const auto& pass : plan.passes) {
+        // Barriers from the declared reads and writes: each image to the layout its use needs.
+        for (const auto& r : pass.reads) {
+            const ImageUse u = image_use(r.access, false);
+            image(r.name).transition(cmd, u.layout, u.stage, u.access);
+        }
+        for (const auto& w : pass.writes) {
+            const ImageUse u = image_use(w.access, true);
+            image(w.name).transition(cmd, u.layout, u.stage, u.access);
+        }
+        timer_.begin(cmd, pass.name);
+        PassRecording{*this, *pipelines_, cmd, plan, pass, tap_block}.run();
+        timer_.end(cmd);
+    }
+}
+
+// Adding a pass kind: its plan entry (frame_plan.cpp, with its images declared) and one recorder
+// here, listed in this table. Images, layouts and barriers follow from the declarations.
+void Renderer::PassRecording::run() {
+    using Recorder = void (PassRecording::*)();
+    static constexpr std::pair<PassKind, Recorder> kRecorders[] = {
+        {PassKind::Shadow, &PassRecording::shadow},
+        {PassKind::Stretch, &PassRecording::stretch},
+        {PassKind::StretchDilate, &PassRecording::stretch_dilate},
+        {PassKind::Transmission, &PassRecording::transmission},
+        {PassKind::Surface, &PassRecording::surface},
+        {PassKind::Irradiance, &PassRecording::irradiance},
+        {PassKind::IrradianceAtlas, &PassRecording::irradiance_atlas},
+        {PassKind::BlurU, &PassRecording::blur},
+        {PassKind::BlurV, &PassRecording::blur},
+        {PassKind::Exitance, &PassRecording::exitance},
+        {PassKind::Final, &PassRecording::camera},
+        {PassKind::Tonemap, &PassRecording::tonemap},
+        {PassKind::FloorCopy, &PassRecording::floor_copy},
+    };
+    for (const auto& [kind, recorder] : kRecorders)
+        if (kind == pass.kind) return (this->*recorder)();
+    throw gpu::VulkanError(std::string("no recorder for pass kind ") + pass_kind_name(pass.kind), VK_ERROR_FEATURE_NOT_PRESENT);
+}
+
+// Depth of every object from the light; writes: the shadow map.
+void Renderer::PassRecording::shadow() {
+    const glm::mat4& light_clip = r.light_clip_.at(pass.light);  // from update_uniforms this frame
+    VkPipeline pipe = pipeline("shadow", [&] {
+        gpu::GraphicsPipelineDesc d;
+        d.vertex_spirv = spv(shadow_vert_spv);
+        d.layout = P.shadow_layout;
+        d.vertex_bindings = mesh_bindings();
+        d.vertex_attributes = {mesh_attributes()[0]};
+        d.depth_test = true;
+        d.depth_bias = true;
+        return d;
+    });
+    begin({});
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
+    for (int oi = 0; oi < int(r.scene_.objects.size()); ++oi) {
+        const glm::mat4 m = light_clip * r.scene_.objects[oi].model;
+        vkCmdPushConstants(cmd, P.shadow_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(m), &m);
+        draw_object(oi);
+    }
+    vkCmdEndRendering(cmd);
+    const auto& sl = plan.shadowed_lights;
+    r.shadow_pending_.push_back({pass.light, {true, light_clip, r.scene_.lights[pass.light].shadow_map_size,
+                                              int(std::find(sl.begin(), sl.end(), pass.light) - sl.begin())}});
+}
+
+// The surface bake; writes: kSurfaceAttachments colour targets and the coverage mask (depth).
+void Renderer::PassRecording::surface() {
+    VkPipeline pipe = pipeline("surface", [&] {
+        auto d = mesh_desc(spv(surface_vert_spv), spv(surface_frag_spv), {});
+        // Depth 0 where a chart covers the texel (cleared to 1 elsewhere); every triangle
+        // passes (no culling, <=), so the last one drawn wins, as in the rasterised pass.
+        d.depth_test = true;
+        return d;
+    });
+    begin(kTransparent);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
+    draw_object(pass.object);
+    vkCmdEndRendering(cmd);
+    r.surface_pending_.push_back({pass.object, pass.width});
+}
+
+// Irradiance over the baked surface's texels; reads the bake (sampled) and its mask (depth test).
+void Renderer::PassRecording::irradiance_atlas() {
+    const int oi = pass.object;
+    auto sc = mesh_spec(oi, false, 0, false, plan.objects[oi].transmission());
+    VkPipeline pipe = pipeline("irradiance-atlas" + spec_key(sc), [&] {
+        gpu::GraphicsPipelineDesc d;
+        d.vertex_spirv = spv(fullscreen_vert_spv);
+        d.fragment_spirv = spv(irradiance_atlas_frag_spv);
+        d.specialization = sc;
+        d.layout = P.mesh_layout;
+        // Only texels the bake covered (mask 0 = the full-screen triangle's depth) are shaded.
+        d.depth_test = true;
+        d.depth_write = false;
+        d.depth_compare = VK_COMPARE_OP_EQUAL;
+        return d;
+    });
+    VkDescriptorSet set = r.object_set(plan, pass, oi);
+    begin(kTransparent);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, P.mesh_layout, 0, 1, &set, 0, nullptr);
+    vkCmdDraw(cmd, 3, 1, 0, 0);
+    vkCmdEndRendering(cmd);
+}
+
+void Renderer::PassRecording::stretch() {
+    draw_into_atlas(spv(mesh_uv_vert_spv), spv(stretch_frag_spv), mesh_spec(pass.object, false, 0));
+    if (r.scene_.objects[pass.object].is_static) r.stretch_ready_pending_.push_back(pass.object);
+}
+
+void Renderer::PassRecording::transmission() {
+    draw_into_atlas(spv(transmission_vert_spv), spv(transmission_frag_spv), mesh_spec(pass.object, false, 0), true);
+}
+
+void Renderer::PassRecording::irradiance() {
+    const int oi = pass.object;
+    draw_into_atlas(spv(mesh_uv_vert_spv), spv(irradiance_frag_spv),
+                    mesh_spec(oi, false, 0, false, plan.objects[oi].transmission()));
+}
+
+// Diffuse exitance in texture space: the camera pass' diffuse term (final.frag) over the atlas.
+void Renderer::PassRecording::exitance() {
+    const ObjectPlan& op = plan.objects[pass.object];
+    draw_into_atlas(spv(mesh_uv_vert_spv), spv(final_frag_spv),
+                    mesh_spec(pass.object, true, op.camera_level_count(), true, op.transmission()));
+}
+
+void Renderer::PassRecording::stretch_dilate() { copy_pass("dilate", spv(dilate_frag_spv)); }
+void Renderer::PassRecording::floor_copy() { copy_pass("floor", spv(floor_copy_frag_spv)); }
+
+// One 1-D pass of a Gaussian level; reads: its source and the stretch map.
+void Renderer::PassRecording::blur() {
+    const ObjectStats& st = r.stats_[pass.object];
+    PostPush push{};
+    push.target_size = glm::vec2(float(pass.width), float(pass.height));
+    push.constant_stretch = glm::vec2(float(st.mm_per_uv_u), float(st.mm_per_uv_v));
+    if (tap_block >= kMaxTapBlocks) throw gpu::VulkanError("too many blur passes in one frame", VK_ERROR_TOO_MANY_OBJECTS);
+    TapBlock tb{};
+    for (size_t i = 0; i < pass.taps.size() && i < size_t(kMaxTaps); ++i)
+        tb.taps[i] = glm::vec4(pass.taps[i].offset_mm, pass.taps[i].weight, 0, 0);
+    P.taps.write(&tb, sizeof(tb), VkDeviceSize(tap_block) * kTapBlockStride);
+    push.direction = pass.kind == PassKind::BlurU ? glm::vec2(1, 0) : glm::vec2(0, 1);
+    const int tap_count = int(std::min(pass.taps.size(), size_t(kMaxTaps)));
+    push.use_stretch_map = plan.options.stretch_correction ? 1 : 0;
+    push.area_exponent = glm::vec2(pass.area_exponent[0], pass.area_exponent[1]);
+    push.curvature_axis = pass.kind == PassKind::BlurU ? glm::vec2(0, 1) : glm::vec2(1, 0);
+    push.curvature_variance = plan.options.stretch_correction ? float(pass.curvature_variance_mm2) : 0.0f;
+    if (!plan.options.stretch_correction)  // one isotropic scale for the whole atlas
+        push.constant_stretch = glm::vec2(float(std::sqrt(st.mm_per_uv_u * st.mm_per_uv_v)));
+    // The tap count is a specialisation constant: a loop of fixed length is unrolled,
+    // which lavapipe runs 2.6x faster than the same loop bounded by a push constant.
+    VkPipeline pipe = pipeline("blur" + std::to_string(tap_count), [&] {
+        auto d = post_desc(spv(blur_frag_spv));
+        d.specialization.set(0, tap_count);
+        return d;
+    });
+    VkDescriptorSet set = r.post_set(read(0).view(), P.linear_border, read(1).view(), tap_block);
+    ++tap_block;
+    begin(kTransparent);
+    draw_post(pipe, set, push);
+    vkCmdEndRendering(cmd);
+}
+
+// The camera pass: every object, diffuse from its levels (or local) plus specular; writes the HDR
+// target and the camera's depth.
+void Renderer::PassRecording::camera() {
+    const glm::vec3 bg = r.scene_.background;
+    begin({{bg.r, bg.g, bg.b, 1.0f}});
+    for (int oi = 0; oi < int(r.scene_.objects.size()); ++oi) {
+        const ObjectPlan& op = plan.objects[oi];
+        auto sc = mesh_spec(oi, op.texture_space, op.camera_level_count(), false, op.transmission());
+        VkPipeline pipe = pipeline("final" + spec_key(sc), [&] {
+            auto d = mesh_desc(spv(mesh_camera_vert_spv), spv(final_frag_spv), sc);
+            d.depth_test = true;
+            d.cull = VK_CULL_MODE_BACK_BIT;
+            return d;
+        });
+        VkDescriptorSet set = r.object_set(plan, pass, oi);
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, P.mesh_layout, 0, 1, &set, 0, nullptr);
+        draw_object(oi);
+    }
+    vkCmdEndRendering(cmd);
+}
+
+// Exposure, filmic curve, sRGB; reads the HDR target.
+void Renderer::PassRecording::tonemap() {
+    VkPipeline pipe = pipeline("tonemap", [&] { return post_desc(spv(tonemap_frag_spv)); });
+    VkDescriptorSet set = r.post_set(read(0).view(), P.nearest_clamp, VK_NULL_HANDLE, 0);
+    PostPush push{};
+    push.target_size = glm::vec2(float(pass.width), float(pass.height));
+    push.exposure = plan.options.exposure;
+    begin(kTransparent);
+    draw_post(pipe, set, push);
+    vkCmdEndRendering(cmd);
 }
 
 FrameResult Renderer::finish_frame(const FramePlan&) {
@@ -878,12 +1037,12 @@ ImageRgba32f Renderer::read_resource(const std::string& name) {
     out.height = int(img.desc().height);
     const size_t n = size_t(out.width) * out.height;
     out.rgba.resize(n * 4);
-    if (f == kColorFormat) {
+    if (f == vk_format(ImageFormat::Rgba16f)) {
         const uint16_t* h = reinterpret_cast<const uint16_t*>(bytes.data());
         for (size_t i = 0; i < n * 4; ++i) out.rgba[i] = glm::unpackHalf1x16(h[i]);
-    } else if (f == kSurfaceFormat) {
+    } else if (f == vk_format(ImageFormat::Rgba32f)) {
         std::memcpy(out.rgba.data(), bytes.data(), n * 4 * sizeof(float));
-    } else if (f == kDepthFormat) {
+    } else if (f == vk_format(ImageFormat::Depth32f)) {
         const float* d = reinterpret_cast<const float*>(bytes.data());
         for (size_t i = 0; i < n; ++i) out.rgba[4 * i] = out.rgba[4 * i + 1] = out.rgba[4 * i + 2] = d[i], out.rgba[4 * i + 3] = 1;
     } else {
@@ -893,7 +1052,7 @@ ImageRgba32f Renderer::read_resource(const std::string& name) {
 }
 
 ImageRgba8 Renderer::read_ldr() {
-    gpu::Image& img = image("ldr");
+    gpu::Image& img = image(ldr_name());
     ImageRgba8 out;
     out.width = int(img.desc().width);
     out.height = int(img.desc().height);

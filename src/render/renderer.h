@@ -1,6 +1,7 @@
 // The renderer: executes a FramePlan. It owns the GPU copies of the scene, the images the plan
-// names, the pipelines, and the per-pass timer. Passes are wired in one place (record()), each
-// barrier derived from the reads and writes the plan declares.
+// declares, the pipelines, and the per-pass timer. Images are created from the plan's resource
+// declarations and each barrier derived from them (record()); what a pass draws is its kind's
+// recorder (renderer.cpp, PassRecording).
 #pragma once
 
 #include <array>
@@ -33,6 +34,9 @@ struct FrameResult {
 inline constexpr uint64_t kMaxShadowMapBytes = uint64_t(512) << 20;  // all shadow maps: two 8192^2 D32
 inline constexpr uint64_t kMaxGpuBytes = uint64_t(4) << 30;          // and at most 3/4 of the device-local heap
 
+// The Vulkan format of a declared image format.
+VkFormat vk_format(ImageFormat format);
+
 class Renderer {
 public:
     Renderer(gpu::Context& ctx, const Scene& scene);
@@ -48,7 +52,7 @@ public:
     void record(VkCommandBuffer cmd, const FramePlan& plan);
     FrameResult finish_frame(const FramePlan& plan);
 
-    ImageRgba32f read_hdr() { return read_resource("hdr"); }
+    ImageRgba32f read_hdr() { return read_resource(hdr_name()); }
     ImageRgba8 read_ldr();
     // Any image the last frame wrote or kept (names as in the plan), converted to float RGBA.
     ImageRgba32f read_resource(const std::string& name);
@@ -66,14 +70,15 @@ public:
 private:
     struct GpuObject;
     struct Pipelines;
+    struct PassRecording;  // one pass' recorder and the helpers recorders share (renderer.cpp)
 
-    gpu::Image& ensure_image(const std::string& name, VkFormat format, uint32_t w, uint32_t h);
+    gpu::Image& ensure_image(const ResourceDesc& desc, VkImageUsageFlags usage);
+    void create_images(const FramePlan& plan);
     void check_device_limits();
     void check_frame_memory(const FramePlan& plan) const;
     void update_uniforms(const FramePlan& plan);
-    void record_pass(VkCommandBuffer cmd, const FramePlan& plan, const PlannedPass& pass, uint32_t& tap_block);
     VkPipeline pipeline_for(const std::string& key, const std::function<gpu::GraphicsPipelineDesc()>& make);
-    VkDescriptorSet object_set(const FramePlan& plan, int object, bool with_levels, bool with_transmitted);
+    VkDescriptorSet object_set(const FramePlan& plan, const PlannedPass& pass, int object);
     VkDescriptorSet post_set(VkImageView source, VkSampler source_sampler, VkImageView stretch, uint32_t tap_block);
 
     gpu::Context& ctx_;
