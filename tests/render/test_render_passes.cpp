@@ -73,8 +73,12 @@ void expect_consistent(const render::FramePlan& plan, const std::map<std::string
         auto [it, fresh] = first.try_emplace(r.name, r);
         EXPECT_EQ(key(r), key(it->second)) << what << ": " << p.name << " declares " << r.name << " unlike an earlier pass";
         // Depth uses need a depth format, colour targets a colour one.
-        if (r.access == Access::DepthAttachment) EXPECT_EQ(r.format, ImageFormat::Depth32f) << what << ": " << r.name;
-        if (r.access == Access::ColorAttachment) EXPECT_NE(r.format, ImageFormat::Depth32f) << what << ": " << r.name;
+        if (r.access == Access::DepthAttachment) {
+            EXPECT_EQ(r.format, ImageFormat::Depth32f) << what << ": " << r.name;
+        }
+        if (r.access == Access::ColorAttachment) {
+            EXPECT_NE(r.format, ImageFormat::Depth32f) << what << ": " << r.name;
+        }
         EXPECT_GT(r.width, 0u) << what << ": " << r.name;
         EXPECT_GT(r.height, 0u) << what << ": " << r.name;
     };
@@ -159,7 +163,9 @@ TEST_F(GpuTest, PassesDeclareTheirImagesAndTheRendererMakesExactlyThose) {
             expect_images_as_declared(r, held, needed, what);
         }
         // Static shadowed scenes read at least one kept image in their second frame.
-        if (c.what.rfind("default", 0) == 0) EXPECT_TRUE(kept_read) << c.what;
+        if (c.what.rfind("default", 0) == 0) {
+            EXPECT_TRUE(kept_read) << c.what;
+        }
     }
 }
 
