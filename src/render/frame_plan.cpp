@@ -217,11 +217,11 @@ std::string blur_temp_name(const Object& o, int level) { return "blur-temp[" + o
 std::string exitance_name(const Object& o) { return "exitance[" + o.name + "]"; }
 std::string transmitted_name(const Object& o) { return "transmitted[" + o.name + "]"; }
 
-sss::Rgb transmission_share(const Scene& scene, const ObjectStats& st, int oi, int li) {
-    sss::Rgb share{0, 0, 0};
+ThinPartsLit thin_parts_lit(const Scene& scene, const ObjectStats& st, int oi, int li) {
+    ThinPartsLit lit;
     const Object& obj = scene.objects[oi];
     const auto& profile = obj.material.profile;
-    if (!profile || !profile->transmittance || !st.thickness.caster) return share;
+    if (!profile || !profile->transmittance || !st.thickness.caster) return lit;
     const sss::TransmittanceTable& table = *profile->transmittance;
     const double reach = table.reach_mm();
     const sss::Rgb R = profile->weight_sum();
@@ -236,19 +236,46 @@ sss::Rgb transmission_share(const Scene& scene, const ObjectStats& st, int oi, i
         if (glm::dot(N, V) <= 0) continue;
         const bool directional = light.type == LightType::Directional;
         const glm::dvec3 L = directional ? -glm::normalize(glm::dvec3(light.direction)) : glm::normalize(glm::dvec3(light.position) - P);
-        const double cos_f = glm::dot(N, L);
+        const double cos_b = -glm::dot(N, L);
         for (int c = 0; c < 3; ++c) reflected[c] += v.area_mm2 * R[c];
-        if (!(cos_f < 0) || !(v.thickness_mm < reach)) continue;
+        if (!(cos_b > 0) || !(v.thickness_mm < reach)) continue;
+        sss::Rgb through{0, 0, 0};
+        bool above_cutoff = false;
+        for (int c = 0; c < 3; ++c) {
+            through[c] = cos_b * table.evaluate(c, v.thickness_mm);
+            above_cutoff = above_cutoff || through[c] >= table.cutoff * R[c];
+        }
         const double eye = cam.orthographic ? none : glm::length(glm::dvec3(cam.position) - P);
         if (st.thickness.caster->hit(P, V, eps, eye) < none) continue;  // the camera does not see it
         const glm::dvec3 Q = P - N * (double(v.thickness_mm) * obj.world_units_per_mm);  // entry point
         const double to_light = directional ? none : glm::length(glm::dvec3(light.position) - Q);
         if (st.thickness.caster->hit(Q, L, eps, to_light) < none) continue;  // the light does not reach it
-        for (int c = 0; c < 3; ++c) transmitted[c] += v.area_mm2 * -cos_f * table.evaluate(c, v.thickness_mm);
+        if (above_cutoff) lit.area_mm2 += v.area_mm2;
+        for (int c = 0; c < 3; ++c) transmitted[c] += v.area_mm2 * through[c];
     }
-    for (int c = 0; c < 3; ++c) share[c] = reflected[c] > 0 ? transmitted[c] / reflected[c] : 0.0;
-    return share;
+    for (int c = 0; c < 3; ++c) lit.share[c] = reflected[c] > 0 ? transmitted[c] / reflected[c] : 0.0;
+    return lit;
 }
+
+namespace {
+// thin_parts_lit, kept in `memo` (when given) while the camera and the light stay where they were.
+ThinPartsLit thin_parts_lit_kept(const Scene& scene, const ObjectStats& st, int oi, int li, ThinPartsMemo* memo) {
+    if (!memo) return thin_parts_lit(scene, st, oi, li);
+    const Camera& c = scene.camera;
+    const Light& l = scene.lights[li];
+    const std::vector<double> key{c.position.x,  c.position.y,  c.position.z,  c.target.x,    c.target.y,    c.target.z,
+                                  double(c.orthographic),       double(int(l.type)),          l.direction.x, l.direction.y,
+                                  l.direction.z, l.position.x,  l.position.y,  l.position.z};
+    ThinPartsMemo::Entry& e = memo->entries[{oi, li}];
+    if (e.key != key) {
+        e.key = key;
+        e.value = thin_parts_lit(scene, st, oi, li);
+        ++memo->computed;
+    }
+    return e.value;
+}
+}  // namespace
+
 std::string surface_name(const Object& o, int attachment) {
     static const char* const kParts[kSurfaceAttachments] = {"position", "normal", "tangent", "dpdx", "dpdy"};
     return "surface[" + o.name + "]." + kParts[attachment];
@@ -528,8 +555,10 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         // reflectance leaves on the near face. It runs when (a) the profile has a transmittance
         // table (a medium in its source), (b) the mesh has a part that thin (inward-normal
         // thickness, measured once), and (c) a shadowed light (the thickness comes from its depth
-        // map) reaches the far face of a thin part the camera sees, adding at least `cutoff` of what
-        // the camera-facing surface reflects lit at normal incidence (transmission_share).
+        // map) reaches the far face of thin parts the camera sees, adding at least `cutoff` of what
+        // the camera-facing surface reflects lit at normal incidence (thin_parts_lit's share). The
+        // rule weighs the transmission against the whole object: a front light grazing the
+        // bust's thin parts from just behind (the default scene: 275 mm^2 of them) adds 6e-5.
         // Forced on/off by the options.
         {
             const std::string name = "transmission" + tag;
@@ -549,10 +578,11 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             } else {
                 std::string shares;
                 for (int l : plan.shadowed_lights) {
-                    const sss::Rgb sh = transmission_share(scene, st, oi, l);
-                    const double worst = std::max({sh[0], sh[1], sh[2]});
+                    const ThinPartsLit lit = thin_parts_lit_kept(scene, st, oi, l, state.thin_parts);
+                    const double worst = std::max({lit.share[0], lit.share[1], lit.share[2]});
                     shares += (shares.empty() ? "" : "; ") + std::string("light ") + std::to_string(l) + " adds " +
-                              rgb_str(sh) + " of the camera-facing reflectance";
+                              rgb_str(lit.share) + " of the camera-facing reflectance through " + fmt(lit.area_mm2) +
+                              " mm^2 of thin parts transmitting >= " + fmt(100 * table->cutoff) + " % of their reflectance";
                     if (options.transmission == Transmission::On || worst >= table->cutoff) op.transmission_lights.push_back(l);
                 }
                 const std::string facts = "thinnest part " + fmt(thinnest) + " mm < " + fmt(table->reach_mm()) +

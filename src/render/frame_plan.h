@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -135,11 +136,14 @@ struct FramePlan {
 };
 
 // Inputs that change between frames without changing the scene.
+struct ThinPartsMemo;
+
 struct PlanState {
     std::vector<bool> stretch_ready;   // per object: a stretch map from an earlier frame is valid
     std::vector<uint32_t> surface_size; // per object: side of the surface atlas baked in an earlier frame (0: none)
     std::vector<bool> shadow_ready;    // per light: its shadow map from an earlier frame is still valid
                                        // (the light and every shadow caster unchanged since)
+    ThinPartsMemo* thin_parts = nullptr;  // optional: answers of the transmission rule kept between frames
 };
 
 // Error of the unblurred Gaussians at a straight, hard shadow edge, per channel, as a fraction of
@@ -170,14 +174,28 @@ std::string blur_temp_name(const Object& o, int level);
 std::string exitance_name(const Object& o);
 std::string transmitted_name(const Object& o);
 
-// Exitance that light `light` adds by transmission through the object's thin parts the camera
-// sees, per channel, as a share of what the camera-facing surface would reflect lit at normal
-// incidence by the same light (the plan's transmission rule, see make_frame_plan):
-//   sum_v A_v cos_b,v T_c(t_v) / sum_v A_v R_c
-// over vertices v facing the camera; the numerator only over thin ones (t_v < the table's reach)
-// whose far face is reached by the light (cos_b = -N.L > 0, the ray from the entry point P - t N
-// towards the light leaves the mesh) and which the camera sees (the ray towards the eye leaves it).
-sss::Rgb transmission_share(const Scene& scene, const ObjectStats& stats, int object, int light);
+// What light `light` sends through the object's thin parts towards the camera (the plan's
+// transmission rule, see make_frame_plan). Over vertices v facing the camera, a vertex is a lit
+// thin part when it is thinner than the table's reach (t_v < reach), the light reaches its far
+// face (cos_b = -N.L > 0 and the ray from the entry point P - t N towards the light leaves the
+// mesh) and the camera sees it (the ray towards the eye leaves the mesh).
+struct ThinPartsLit {
+    sss::Rgb share{0, 0, 0};  // their transmission as a share of what the camera-facing surface
+                              // reflects lit at normal incidence: sum_lit A_v cos_b T_c(t_v) / sum_v A_v R_c
+    double area_mm2 = 0;      // area of those where cos_b T_c(t_v) >= cutoff R_c in some channel (--explain)
+};
+ThinPartsLit thin_parts_lit(const Scene& scene, const ObjectStats& stats, int object, int light);
+
+// The rule above casts two rays per vertex. The renderer keeps its answers per (object, light)
+// while the camera and the light stay where they were (the mesh is fixed for the renderer's life).
+struct ThinPartsMemo {
+    struct Entry {
+        std::vector<double> key;  // camera and light placement the value was computed for
+        ThinPartsLit value;
+    };
+    std::map<std::pair<int, int>, Entry> entries;
+    int computed = 0;  // how many times the rays were cast (tests)
+};
 
 // The baked surface atlas of a static mesh (PassKind::Surface): kSurfaceAttachments float
 // images, object space, one texel per irradiance texel:

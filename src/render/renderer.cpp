@@ -375,7 +375,7 @@ Renderer::~Renderer() {
 }
 
 FramePlan Renderer::plan(const RenderOptions& options) const {
-    PlanState state{stretch_ready_, surface_size_, {}};
+    PlanState state{stretch_ready_, surface_size_, {}, &thin_parts_memo_};
     // A shadow map is kept while what it was drawn from is unchanged: the light's matrix and map
     // size (the casters' meshes and model matrices are fixed for the renderer's life; deforming
     // meshes count as moved every frame).

@@ -92,6 +92,7 @@ private:
     };
     std::vector<ShadowDrawn> shadow_drawn_;
     std::vector<std::pair<int, ShadowDrawn>> shadow_pending_;  // shadow maps recorded this frame
+    mutable ThinPartsMemo thin_parts_memo_;  // plan(): the transmission rule's ray casts, kept while camera and lights stay
     std::vector<glm::mat4> light_clip_;        // world -> light clip, per light, set by update_uniforms
     std::vector<float> diffuse_fresnel_;       // F_dr(eta) per object: fixed with the scene
     std::vector<std::array<glm::vec4, 16>> exit_factor_;  // kExitBins (gpu_types.h)  // sss::exit_radiance_factor table per object

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <numbers>
 
 #include "render_test_util.h"
@@ -251,4 +252,80 @@ TEST_F(GpuTest, TransmissionPlannedOnlyWhereThinPartsAreLitFromBehind) {
         std::printf("[transmission] thick sphere: skip transmission[sphere] -- %s\n", why.c_str());
         EXPECT_NE(why.find("no part thinner than"), std::string::npos) << why;
     }
+}
+
+// The head scan's ears under a back light (assets/scenes/lee-perry-smith-backlit.json, skin1; the
+// scan from ../shared, skipped when absent). The plan runs the pass, and the light it adds
+//   - is red first: skin1's slab transmittance orders T_r > T_g > T_b at every thickness,
+//   - is visible: at its brightest pixel it at least doubles the red that pixel has without it,
+//   - lands on thin parts: that pixel lies within 3 pixels of a camera-facing vertex thinner than
+//     10 mm (the mesh thickness the plan measures, independent of the shadow-map depths the pass uses).
+TEST_F(GpuTest, HeadScanEarsGlowUnderABackLight) {
+    const std::string glb = std::string(SKIN_SHARED_DIR) + "/assets/lee-perry-smith/LeePerrySmith.glb";
+    if (!std::filesystem::exists(glb)) GTEST_SKIP() << "head scan absent: " << glb;
+    const auto scene = scene::load_scene_file(std::string(SKIN_SOURCE_DIR) + "/assets/scenes/lee-perry-smith-backlit.json");
+    render::Renderer r(context(), scene);
+    render::RenderOptions o;
+    o.width = 480;
+    o.height = 270;
+    const auto plan = r.plan(o);
+    std::printf("[transmission] back-lit head scan: %s\n", plan.explain().c_str());
+    ASSERT_TRUE(has_pass(plan, "transmission[lee-perry-smith]")) << plan.explain();
+    r.render(plan);
+    const auto on = r.read_hdr();
+    o.transmission = render::Transmission::Off;
+    r.render(r.plan(o));
+    const auto off = r.read_hdr();
+    ASSERT_TRUE(all_finite(on));
+    glm::dvec3 added{0};
+    int bx = 0, by = 0;
+    double best = -1;
+    for (int y = 0; y < on.height; ++y)
+        for (int x = 0; x < on.width; ++x) {
+            const glm::vec4 d = pixel(on, x, y) - pixel(off, x, y);
+            for (int c = 0; c < 3; ++c) EXPECT_GE(d[c], -1e-6f) << "transmission takes light away at " << x << "," << y;
+            added += glm::dvec3(d);
+            if (d.r > best) best = d.r, bx = x, by = y;
+        }
+    std::printf("[transmission] head scan: added light (sum over the frame) %.4g %.4g %.4g; brightest at (%d, %d): "
+                "red %.4g without, +%.4g with\n",
+                added.r, added.g, added.b, bx, by, pixel(off, bx, by).r, best);
+    EXPECT_GT(added.r, added.g);
+    EXPECT_GT(added.g, added.b);
+    EXPECT_GE(best, pixel(off, bx, by).r);
+    const glm::mat4 clip = scene::camera_view_proj(scene.camera, scene::scene_bounds(r.stats()), o.width, o.height);
+    double nearest = 1e9;
+    for (const auto& v : r.stats()[0].thickness.samples) {
+        if (!(v.thickness_mm < 10.0f) || glm::dot(v.normal, scene.camera.position - v.position) <= 0) continue;
+        const glm::vec4 p = clip * glm::vec4(v.position, 1.0f);
+        if (p.w <= 0) continue;
+        const double px = (p.x / p.w * 0.5 + 0.5) * o.width - 0.5, py = (p.y / p.w * 0.5 + 0.5) * o.height - 0.5;
+        nearest = std::min(nearest, std::hypot(px - bx, py - by));
+    }
+    std::printf("[transmission] head scan: nearest camera-facing vertex thinner than 10 mm is %.2f px from it\n", nearest);
+    EXPECT_LE(nearest, 3.0);
+}
+
+// The plan's transmission rule casts two rays per camera-facing vertex; with a memo they are cast
+// once per camera and light placement, and the plan is the same as without one.
+TEST(TransmissionPlan, RaysAreCastOncePerCameraAndLightPlacement) {
+    auto scene = scene::load_scene_file(std::string(SKIN_SOURCE_DIR) + "/assets/scenes/backlit.json");
+    const auto stats = scene::compute_scene_stats(scene);
+    render::RenderOptions o;
+    o.width = 320;
+    o.height = 180;
+    render::ThinPartsMemo memo;
+    render::PlanState kept;
+    kept.thin_parts = &memo;
+    const std::string fresh = render::make_frame_plan(scene, stats, o, {}).explain();
+    EXPECT_EQ(render::make_frame_plan(scene, stats, o, kept).explain(), fresh);
+    EXPECT_EQ(render::make_frame_plan(scene, stats, o, kept).explain(), fresh);
+    EXPECT_EQ(memo.computed, 1);
+    scene.camera.position.x += 40.0f;  // the camera moves: the answer is computed again
+    EXPECT_EQ(render::make_frame_plan(scene, stats, o, kept).explain(), render::make_frame_plan(scene, stats, o, {}).explain());
+    EXPECT_EQ(memo.computed, 2);
+    scene.lights[0].direction = -scene.lights[0].direction;  // so does a light that turns (front-lit now)
+    const auto front = render::make_frame_plan(scene, stats, o, kept);
+    EXPECT_EQ(memo.computed, 3);
+    EXPECT_FALSE(has_pass(front, "transmission")) << front.explain();
 }

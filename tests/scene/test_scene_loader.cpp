@@ -19,7 +19,8 @@ TEST(SceneLoader, EveryShippedSceneParses) {
     int n = 0;
     for (const auto& entry : fs::directory_iterator(kScenes)) {
         if (entry.path().extension() != ".json") continue;
-        if (entry.path().filename() == "lee-perry-smith.json" && !shared_assets_present()) continue;
+        // The head scan's scenes read ../shared, which a clean checkout may not have.
+        if (entry.path().filename().string().rfind("lee-perry-smith", 0) == 0 && !shared_assets_present()) continue;
         SCOPED_TRACE(entry.path().string());
         const Scene s = load_scene_file(entry.path());
         EXPECT_FALSE(s.objects.empty());

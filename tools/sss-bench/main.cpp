@@ -111,6 +111,48 @@ bench::PixelMask object_pixels(const scene::Scene& s, const reference::Reference
     return m;
 }
 
+// The pixels of thin parts lit from behind (issue 10's region), from the scene's geometry alone
+// (exact ray casts, independent of the GPU's shadow maps): a compared pixel whose surface point P
+// has a profile with a transmittance table T and an inward thickness t (the ray from P along the
+// inward geometric normal to the object's far face) below the table's reach, and a light that
+// reaches that far face Q (exact visibility as the reference shades it, cos_b = N_Q . L > 0) with
+// cos_b T_c(t) >= cutoff R_c in some channel: the plan's transmission rule, per pixel.
+bench::PixelMask thin_lit_pixels(const scene::Scene& s, const bench::PixelMask& mask, uint32_t w, uint32_t h) {
+    bench::PixelMask thin{std::vector<bool>(mask.compare.size(), false), mask.object};
+    const reference::SceneGeometry geometry(s);
+    const reference::Shading shading(geometry);
+    const reference::CameraRays rays(s, w, h);
+    const float eps = 8.0f * geometry.ray_epsilon();
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+            const size_t p = size_t(y) * w + x;
+            if (!mask.compare[p]) continue;
+            glm::vec3 o, d;
+            rays.ray(x, y, o, d);
+            const auto hit = geometry.intersect(o, d);
+            if (!hit) continue;
+            const scene::Object& obj = s.objects[hit->object];
+            const auto& profile = obj.material.profile;
+            if (!profile || !profile->transmittance) continue;
+            const sss::TransmittanceTable& table = *profile->transmittance;
+            const glm::vec3 N = glm::normalize(hit->geometric_normal);
+            const auto far = geometry.intersect_object(hit->object, hit->position - N * eps, -N);
+            if (!far) continue;
+            const double t_mm = (far->t + eps) / obj.world_units_per_mm;
+            if (!(t_mm < table.reach_mm())) continue;
+            const sss::Rgb R = profile->weight_sum();
+            for (int l = 0; l < int(s.lights.size()) && !thin.compare[p]; ++l) {
+                glm::vec3 L;
+                if (shading.light_irradiance(l, *far, L) == glm::vec3(0.0f)) continue;
+                const double cos_b = glm::dot(glm::normalize(far->geometric_normal), L);
+                if (!(cos_b > 0)) continue;
+                for (int c = 0; c < 3; ++c)
+                    if (cos_b * table.evaluate(c, t_mm) >= table.cutoff * R[c]) thin.compare[p] = true;
+            }
+        }
+    return thin;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Rows
 
@@ -424,6 +466,7 @@ public:
 
         // Photon tracing: the exact transport the profile approximates, where the profile names a medium.
         std::optional<bench::TimedReference> photon;
+        std::optional<bench::PixelMask> thin;  // thin parts lit from behind, where photon tracing ran
         if (wants("photon") && args_.quick && name != "slab-edge") {
             // The quick sweep traces photons through the slab only, to stay within its time budget;
             // the full sweep traces every scene whose profile names a medium.
@@ -438,12 +481,25 @@ public:
                 Row r = compared(name, "brute", "profile=gaussians", "photon", brute.frame.diffuse, photon->frame.diffuse, mask);
                 r.reference_rel_stderr = mean_relative_stderr(photon->frame, mask);
                 finish_reference_row(r, brute);
+                // The same on the thin parts lit from behind alone (against = photon-thin), where
+                // there are any: light through thin parts is what photon tracing carries exactly.
+                thin = thin_lit_pixels(s, mask, width_, height_);
+                if (thin->count() == 0) {
+                    thin.reset();
+                    skip(name, "photon-thin", "-", "no thin part lit from behind in view");
+                } else {
+                    status(name + ": " + std::to_string(thin->count()) + " pixels of thin parts lit from behind");
+                    Row rt = compared(name, "brute", "profile=gaussians", "photon-thin", brute.frame.diffuse,
+                                      photon->frame.diffuse, *thin);
+                    rt.reference_rel_stderr = mean_relative_stderr(photon->frame, *thin);
+                    finish_reference_row(rt, brute);
+                }
             }
         }
 
         // GPU settings against brute, and against photon tracing where it ran (light through thin
         // parts, which the Gaussian profile's integral carries only by the 3-D distance).
-        run_gpu(name, s, brute.frame, photon ? &photon->frame : nullptr, mask);
+        run_gpu(name, s, brute.frame, photon ? &photon->frame : nullptr, mask, thin ? &*thin : nullptr);
 
         // The exact radial profile of the profile's medium instead of its Gaussian fit.
         for (const auto& [model_name, model] : {std::pair{"dipole", reference::ProfileModel::Dipole},
@@ -499,7 +555,7 @@ public:
     }
 
     void run_gpu(const std::string& name, const scene::Scene& s, const reference::ReferenceFrame& ref,
-                 const reference::ReferenceFrame* photon, const bench::PixelMask& mask) {
+                 const reference::ReferenceFrame* photon, const bench::PixelMask& mask, const bench::PixelMask* thin) {
         bench::SweepScope scope;
         scope.max_gaussians = std::max(1, max_gaussians(s));
         scope.quick = args_.quick;
@@ -570,6 +626,12 @@ public:
                     rp.reference_rel_stderr = mean_relative_stderr(*photon, mask);
                     rp.exitance = {};
                     rows_.push_back(rp);
+                    if (thin) {
+                        const Row on_thin = compared(name, st.method, st.label, "photon-thin", hdr, photon->diffuse, *thin);
+                        rp.against = on_thin.against, rp.diffuse = on_thin.diffuse, rp.heatmap = on_thin.heatmap;
+                        rp.reference_rel_stderr = mean_relative_stderr(*photon, *thin);
+                        rows_.push_back(rp);
+                    }
                 }
             }
         }
