@@ -8,6 +8,14 @@
 #include "post_common.glsl"
 
 layout(constant_id = 0) const int TAP_COUNT = 1;  // fixed per pipeline so the loop unrolls
+layout(constant_id = 1) const bool CROSS_SEAMS = false;  // the object's mesh has UV seams (plan)
+
+// Where a tap at uv really reads: across the nearest seam when it falls outside a chart there.
+vec2 tap_position(vec2 p) {
+    vec4 m = textureLod(seam_tex, p, 0.0);
+    if (m.x == 0.0 && m.y == 0.0) return p;
+    return vec2(m.x * p.x - m.y * p.y, m.y * p.x + m.x * p.y) + m.zw;
+}
 
 layout(location = 0) out vec4 out_color;
 
@@ -26,8 +34,13 @@ void main() {
         step_uv *= sqrt(min(1.0 + pc.curvature_variance * kappa * kappa, 2.0));
     }
     vec4 sum = vec4(0.0);
-    for (int i = 0; i < TAP_COUNT; ++i)
-        sum += kernel.taps[i].y * textureLod(source_tex, uv + step_uv * kernel.taps[i].x, 0.0);
+    // Taps reaching no farther than the nearest seam read where they land (most texels).
+    bool near_seam = CROSS_SEAMS && textureLod(seam_distance_tex, uv, 0.0).x <= length(step_uv) * pc.tap_reach_mm;
+    for (int i = 0; i < TAP_COUNT; ++i) {
+        vec2 p = uv + step_uv * kernel.taps[i].x;
+        if (near_seam) p = tap_position(p);
+        sum += kernel.taps[i].y * textureLod(source_tex, p, 0.0);
+    }
     vec2 rel = max(mm_per_uv / pc.constant_stretch, vec2(1e-6));  // constant_stretch: the atlas' typical
     out_color = sum * (pow(rel.x, pc.area_exponent.x) * pow(rel.y, pc.area_exponent.y));
 }

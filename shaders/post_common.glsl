@@ -6,6 +6,12 @@
 layout(set = 0, binding = 0) uniform sampler2D source_tex;
 layout(set = 0, binding = 1) uniform sampler2D stretch_tex;
 layout(set = 0, binding = 2) uniform TapBlock { vec4 taps[MAX_TAPS]; } kernel;  // x offset mm, y weight
+// Blur: the object's seam map (src/scene/uv_seams.h), nearest, clamped: (alpha, beta) of the
+// similarity p -> alpha p + beta (complex) taking a tap outside a chart across its nearest seam.
+layout(set = 0, binding = 3) uniform sampler2D seam_tex;
+// Blur: UV distance from each texel to the nearest seam edge (capped): taps that reach less than
+// that need no seam lookup.
+layout(set = 0, binding = 4) uniform sampler2D seam_distance_tex;
 
 layout(push_constant) uniform Push {
     vec2 target_size;
@@ -16,5 +22,6 @@ layout(push_constant) uniform Push {
     vec2 area_exponent;      // blur: output times (s_u / s_u_typ)^x (s_v / s_v_typ)^y (frame_plan.cpp)
     vec2 curvature_axis;     // blur, second pass: the first pass' axis
     float curvature_variance;  // blur, second pass: v_k + v_{k-1} in mm^2 (0: no curvature widening)
+    float tap_reach_mm;        // blur: the farthest tap's offset, mm
 } pc;
 #endif

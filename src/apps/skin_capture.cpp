@@ -59,6 +59,8 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_flag("--no-stretch-correction", no_stretch, "blur with one constant mm-per-uv (for comparison)");
     app.add_flag("--no-specular", no_specular, "leave out the specular layer");
+    bool no_seams = false;
+    app.add_flag("--no-seams", no_seams, "blur each UV chart alone: taps do not cross seams (for comparison)");
     app.add_flag("--no-baked-surface", no_baked,
                  "rasterise static meshes into the irradiance atlas every frame instead of baking their surface once (for comparison)");
     app.add_option("--exposure", exposure, "exposure multiplier before tone mapping")->check(cli::PositiveFinite)->capture_default_str();
@@ -80,6 +82,7 @@ int main(int argc, char** argv) {
                                                        : render::Transmission::Auto;
         options.specular = !no_specular;
         options.baked_surface = !no_baked;
+        options.cross_seams = !no_seams;
         options.exposure = exposure;
         options.floor_pass = floor;
         options.exitance_pass = !dump_dir.empty();

@@ -555,6 +555,22 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             prev_size = lv.size;
             prev = level_image(obj, level, lv.size);
         }
+        // Seams (issue 8): a blur tap that leaves a chart next to a seam edge reads the partner
+        // chart across it (uv_seams.h: the seam map, made once from the UVs), so light crosses the
+        // seam as it crosses the surface. Meshes without seams (or without blurred levels) pay
+        // nothing: the blur shader's seam lookup is a specialisation constant.
+        if (!op.levels.empty()) {
+            if (st.uv_seam_edges == 0)
+                op.notes.push_back("seams: none (every mesh edge joins triangles of one chart): blur taps need no seam map");
+            else if (!options.cross_seams)
+                op.notes.push_back("seams: switched off by the options: each of the charts meeting at the mesh's " +
+                                   std::to_string(st.uv_seam_edges) + " seam edges is blurred alone");
+            else {
+                op.cross_seams = true;
+                op.notes.push_back("seams: blur taps cross the mesh's " + std::to_string(st.uv_seam_edges) +
+                                   " UV seam edges into the partner chart (seam map " + std::to_string(kSeamMapSize) + "^2, made once)");
+            }
+        }
         // The chain's textures carry the row weight s_b^(-1/2) of the second blur axis from the
         // irradiance pass on (the area weights above); without a blurred level there is none.
         if (!op.levels.empty()) op.irradiance_area_exponent[second_axis] = -0.5f;

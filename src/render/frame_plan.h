@@ -46,6 +46,9 @@ struct RenderOptions {
     // Largest error at a hard shadow edge, against the physical response of the whole profile,
     // that the plan accepts without a note (see expected_edge_error).
     double edge_error_budget = 0.03;
+    // Blur taps that leave a chart next to a UV seam continue in the partner chart (the seam map,
+    // src/scene/uv_seams.h). false: each chart is blurred alone (comparison).
+    bool cross_seams = true;
 };
 
 // A pass kind: what a planned pass draws. Adding one: the kind and its name here, its plan entry
@@ -174,6 +177,7 @@ struct ObjectPlan {
     // from the shadow maps' depth and the profile's transmittance table) for these lights.
     std::vector<int> transmission_lights;
     bool transmission() const { return !transmission_lights.empty(); }
+    bool cross_seams = false;  // the blur passes read across the mesh's UV seams (seam map)
     std::vector<std::string> notes;
 };
 
@@ -190,6 +194,9 @@ struct FramePlan {
 };
 
 // Inputs that change between frames without changing the scene.
+// Side of the seam map the blur passes read (uv_seams.h): texel-centre coverage at this size.
+inline constexpr int kSeamMapSize = 512;
+
 struct ThinPartsMemo;
 
 struct PlanState {

@@ -57,6 +57,7 @@ struct PostPush {
     glm::vec2 area_exponent;  // PlannedPass::area_exponent
     glm::vec2 curvature_axis; // the first pass' axis (the second pass measures its lines' curvature along it)
     float curvature_variance; // PlannedPass::curvature_variance_mm2 (0: none)
+    float tap_reach_mm;       // blur: the farthest tap's offset (the seam test, blur.frag)
 };
 
 }  // namespace render

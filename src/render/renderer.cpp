@@ -1,4 +1,5 @@
 #include "render/renderer.h"
+#include "scene/uv_seams.h"
 
 #include <algorithm>
 #include <cmath>
@@ -174,6 +175,9 @@ struct Renderer::GpuObject {
     gpu::Buffer thickness;  // float per vertex: inward-normal thickness in mm (transmission pass)
     uint32_t index_count = 0;
     std::unique_ptr<gpu::Image> albedo, normal, specular;
+    // The seam map (uv_seams.h) and each texel's distance to the nearest seam, made on the first
+    // blur that crosses seams.
+    std::unique_ptr<gpu::Image> seams, seam_distance;
     gpu::Buffer uniforms;
 };
 
@@ -219,6 +223,8 @@ Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
         {0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},
         {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},
         {2, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER},
+        {3, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},  // seam_tex (blur)
+        {4, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},  // seam_distance_tex (blur)
     };
     p->post_set = gpu::make_descriptor_set_layout(ctx, post_bindings_desc);
     VkDescriptorSetLayout ms = p->mesh_set, ps = p->post_set;
@@ -616,11 +622,39 @@ VkDescriptorSet Renderer::object_set(const FramePlan& plan, const PlannedPass& p
     return set;
 }
 
-VkDescriptorSet Renderer::post_set(VkImageView source, VkSampler source_sampler, VkImageView stretch, uint32_t tap_block) {
+// The object's seam map on the GPU, made from its UVs on first use (uv_seams.h). Taps may leave a
+// chart by up to 3.5 sigma of the widest Gaussian; the map reaches that far (in uv, at the atlas'
+// smaller typical stretch), at most a quarter of the atlas.
+Renderer::GpuObject& Renderer::seam_map(int object) {
+    GpuObject& g = *objects_.at(object);
+    if (!g.seams) {
+        const Object& o = scene_.objects[object];
+        const ObjectStats& st = stats_[object];
+        double widest = 0;
+        if (o.material.profile)
+            for (const auto& t : o.material.profile->gaussians) widest = std::max(widest, t.variance_mm2);
+        const double reach = std::min(0.25, 3.5 * std::sqrt(widest) / std::max(std::min(st.mm_per_uv_u, st.mm_per_uv_v), 1e-9));
+        const scene::SeamMap map = scene::make_seam_map(o.mesh, kSeamMapSize, reach);
+        g.seams = std::make_unique<gpu::Image>(ctx_, gpu::ImageDesc{"seams[" + o.name + "]", VK_FORMAT_R32G32B32A32_SFLOAT,
+                                                                    uint32_t(map.size), uint32_t(map.size),
+                                                                    VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT});
+        gpu::upload_image(ctx_, *g.seams, map.texels.data(), map.texels.size() * sizeof(glm::vec4));
+        g.seam_distance = std::make_unique<gpu::Image>(ctx_, gpu::ImageDesc{"seam-distance[" + o.name + "]", VK_FORMAT_R32_SFLOAT,
+                                                                            uint32_t(map.size), uint32_t(map.size),
+                                                                            VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT});
+        gpu::upload_image(ctx_, *g.seam_distance, map.distance.data(), map.distance.size() * sizeof(float));
+    }
+    return g;
+}
+
+VkDescriptorSet Renderer::post_set(VkImageView source, VkSampler source_sampler, VkImageView stretch, uint32_t tap_block,
+                                   VkImageView seams, VkImageView seam_distance) {
     auto& P = *pipelines_;
     VkDescriptorSet set = gpu::allocate_descriptor_set(ctx_, P.pool, P.post_set);
     gpu::write_image(ctx_, set, 0, 0, source, source_sampler);
     gpu::write_image(ctx_, set, 1, 0, stretch ? stretch : P.black->view(), P.linear_clamp);
+    gpu::write_image(ctx_, set, 3, 0, seams ? seams : P.black->view(), P.nearest_clamp);  // black: no seam
+    gpu::write_image(ctx_, set, 4, 0, seam_distance ? seam_distance : P.black->view(), P.nearest_clamp);
     VkDescriptorBufferInfo info{P.taps.get(), VkDeviceSize(tap_block) * kTapBlockStride, sizeof(TapBlock)};
     VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     w.dstSet = set;
@@ -951,8 +985,10 @@ void Renderer::PassRecording::blur() {
     push.constant_stretch = glm::vec2(float(st.mm_per_uv_u), float(st.mm_per_uv_v));
     if (tap_block >= kMaxTapBlocks) throw gpu::VulkanError("too many blur passes in one frame", VK_ERROR_TOO_MANY_OBJECTS);
     TapBlock tb{};
-    for (size_t i = 0; i < pass.taps.size() && i < size_t(kMaxTaps); ++i)
+    for (size_t i = 0; i < pass.taps.size() && i < size_t(kMaxTaps); ++i) {
         tb.taps[i] = glm::vec4(pass.taps[i].offset_mm, pass.taps[i].weight, 0, 0);
+        push.tap_reach_mm = std::max(push.tap_reach_mm, std::abs(pass.taps[i].offset_mm));
+    }
     P.taps.write(&tb, sizeof(tb), VkDeviceSize(tap_block) * kTapBlockStride);
     push.direction = pass.kind == PassKind::BlurU ? glm::vec2(1, 0) : glm::vec2(0, 1);
     const int tap_count = int(std::min(pass.taps.size(), size_t(kMaxTaps)));
@@ -964,12 +1000,16 @@ void Renderer::PassRecording::blur() {
         push.constant_stretch = glm::vec2(float(std::sqrt(st.mm_per_uv_u * st.mm_per_uv_v)));
     // The tap count is a specialisation constant: a loop of fixed length is unrolled,
     // which lavapipe runs 2.6x faster than the same loop bounded by a push constant.
-    VkPipeline pipe = pipeline("blur" + std::to_string(tap_count), [&] {
+    const bool seams = plan.objects[pass.object].cross_seams;
+    VkPipeline pipe = pipeline("blur" + std::to_string(tap_count) + (seams ? "-seams" : ""), [&] {
         auto d = post_desc(spv(blur_frag_spv));
         d.specialization.set(0, tap_count);
+        d.specialization.set(1, seams ? 1 : 0);
         return d;
     });
-    VkDescriptorSet set = r.post_set(read(0).view(), P.linear_border, read(1).view(), tap_block);
+    GpuObject* g = seams ? &r.seam_map(pass.object) : nullptr;
+    VkDescriptorSet set = r.post_set(read(0).view(), P.linear_border, read(1).view(), tap_block, g ? g->seams->view() : VK_NULL_HANDLE,
+                                     g ? g->seam_distance->view() : VK_NULL_HANDLE);
     ++tap_block;
     begin(kTransparent);
     draw_post(pipe, set, push);

@@ -79,7 +79,9 @@ private:
     void update_uniforms(const FramePlan& plan);
     VkPipeline pipeline_for(const std::string& key, const std::function<gpu::GraphicsPipelineDesc()>& make);
     VkDescriptorSet object_set(const FramePlan& plan, const PlannedPass& pass, int object);
-    VkDescriptorSet post_set(VkImageView source, VkSampler source_sampler, VkImageView stretch, uint32_t tap_block);
+    VkDescriptorSet post_set(VkImageView source, VkSampler source_sampler, VkImageView stretch, uint32_t tap_block,
+                             VkImageView seams = VK_NULL_HANDLE, VkImageView seam_distance = VK_NULL_HANDLE);
+    GpuObject& seam_map(int object);  // the object's GPU data with its seam map made
 
     gpu::Context& ctx_;
     Scene scene_;

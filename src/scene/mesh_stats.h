@@ -24,6 +24,7 @@ struct ObjectStats {
     glm::vec3 center{0.0f};                   // world bounding sphere
     float radius = 0.0f;
     MeshThickness thickness;                  // along inward normals, and a ray caster (transmission)
+    int uv_seam_edges = 0;                    // mesh edges cut by the UV atlas (uv_seams.h), objects with a profile
 };
 std::vector<ObjectStats> compute_scene_stats(const Scene& scene);
 

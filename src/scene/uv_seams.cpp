@@ -80,6 +80,7 @@ SeamMap make_seam_map(const Mesh& mesh, int size, double reach_uv) {
     SeamMap map;
     map.size = size;
     map.texels.assign(size_t(size) * size, glm::vec4(0.0f));
+    map.distance.assign(map.texels.size(), float(reach_uv));
     const std::vector<SeamSide> sides = find_uv_seams(mesh);
     map.seam_edges = int(sides.size() / 2);
     for (const SeamSide& s : sides) map.mirrored_edges += s.mirror_mismatch ? 1 : 0;
@@ -129,16 +130,34 @@ SeamMap make_seam_map(const Mesh& mesh, int size, double reach_uv) {
             for (int x = box[0]; x <= box[2]; ++x)
                 if (segment_distance(centre(x, y), sides[s].a0, sides[s].a1) <= 2.0 / size) offer(x, y, s);
     }
-    for (int sweep = 0; sweep < 2; ++sweep) {
-        for (int y = 0; y < size; ++y)
-            for (int x = 0; x < size; ++x)
-                for (auto [dx, dy] : {std::pair{-1, 0}, {-1, -1}, {0, -1}, {1, -1}})
-                    if (x + dx >= 0 && x + dx < size && y + dy >= 0) offer(x, y, best[size_t(y + dy) * size + x + dx]);
-        for (int y = size - 1; y >= 0; --y)
-            for (int x = size - 1; x >= 0; --x)
-                for (auto [dx, dy] : {std::pair{1, 0}, {1, 1}, {0, 1}, {-1, 1}})
-                    if (x + dx >= 0 && x + dx < size && y + dy < size) offer(x, y, best[size_t(y + dy) * size + x + dx]);
+    // The same transform without the side and coverage conditions gives every texel its distance
+    // to the nearest seam edge (the blur's test for whether it needs the map at all).
+    std::vector<int> nearest(map.texels.size(), -1);
+    const auto offer_distance = [&](int x, int y, int s) {
+        const size_t i = size_t(y) * size + x;
+        if (s < 0 || nearest[i] == s) return;
+        const double d = segment_distance(centre(x, y), sides[s].a0, sides[s].a1);
+        if (d < map.distance[i]) map.distance[i] = float(d), nearest[i] = s;
+    };
+    for (int s = 0; s < int(sides.size()); ++s) {
+        const auto box = texel_box(glm::min(sides[s].a0, sides[s].a1), glm::max(sides[s].a0, sides[s].a1), 2);
+        for (int y = box[1]; y <= box[3]; ++y)
+            for (int x = box[0]; x <= box[2]; ++x) offer_distance(x, y, s);
     }
+    const auto sweep_both = [&](const auto& offer_one, const std::vector<int>& from) {
+        for (int sweep = 0; sweep < 2; ++sweep) {
+            for (int y = 0; y < size; ++y)
+                for (int x = 0; x < size; ++x)
+                    for (auto [dx, dy] : {std::pair{-1, 0}, {-1, -1}, {0, -1}, {1, -1}})
+                        if (x + dx >= 0 && x + dx < size && y + dy >= 0) offer_one(x, y, from[size_t(y + dy) * size + x + dx]);
+            for (int y = size - 1; y >= 0; --y)
+                for (int x = size - 1; x >= 0; --x)
+                    for (auto [dx, dy] : {std::pair{1, 0}, {1, 1}, {0, 1}, {-1, 1}})
+                        if (x + dx >= 0 && x + dx < size && y + dy < size) offer_one(x, y, from[size_t(y + dy) * size + x + dx]);
+        }
+    };
+    sweep_both(offer, best);
+    sweep_both(offer_distance, nearest);
     // A map is kept only where it lands inside a chart: past a pole (a UV line that is one 3-D
     // point) the surface continues at the opposite longitude, mirrored, which no edge's similarity
     // gives; those texels keep no map and their taps are renormalised away as before.

@@ -43,6 +43,9 @@ struct SeamMap {
     // applies (covered texels, texels farther than reach from any seam, mirrored seams, and maps
     // whose image of the texel's centre is not inside a chart: past a pole).
     std::vector<glm::vec4> texels;
+    // Per texel: UV distance from its centre to the nearest seam edge (either side, covered or
+    // not), capped at reach_uv: a blur whose taps reach less than this needs no seam lookup.
+    std::vector<float> distance;
     int seam_edges = 0;      // seam edges found (pairs of sides)
     int mapped_texels = 0;   // texels holding a map
     int mirrored_edges = 0;  // seam edges left without a map (one chart mirrored)
