@@ -177,7 +177,7 @@ struct ObjectPlan {
     // from the shadow maps' depth and the profile's transmittance table) for these lights.
     std::vector<int> transmission_lights;
     bool transmission() const { return !transmission_lights.empty(); }
-    bool cross_seams = true;  // the blur passes read across the mesh's UV seams (seam map)
+    bool cross_seams = false;  // the blur passes read across the mesh's UV seams (seam map)
     std::vector<std::string> notes;
 };
 
