@@ -42,6 +42,7 @@ layout(set = 0, binding = 0) uniform FrameBlock {
     vec4 ambient;          // rgb uniform irradiance
     ivec4 counts;          // x = light count
     LightData lights[MAX_LIGHTS];
+    vec4 camera_forward;   // xyz: unit view direction (screen-space depth along it)
 } frame;
 
 layout(set = 0, binding = 1) uniform ObjectBlock {
@@ -50,7 +51,7 @@ layout(set = 0, binding = 1) uniform ObjectBlock {
     vec4 pre_albedo;        // rgb = albedo^mix (untextured, computed on the CPU), w = pre-scatter mix
     vec4 post_albedo;       // rgb = albedo^(1 - mix)
     vec4 material;          // x roughness, y specular intensity, z eta, w F_dr(eta) (exact, from the CPU)
-    vec4 misc;              // x = mm per world unit
+    vec4 misc;              // x = mm per world unit, y = 1 / J_typ (texel_irradiance.glsl), z = object index + 1
     vec4 unblurred_weight;  // rgb: weight of the unblurred irradiance (local diffuse: total reflectance)
     vec4 level_weight[MAX_LEVELS];
     vec4 exit_factor[EXIT_BINS];  // rgb: L/M (1/sr) at mu_o = (j + 1/2)/EXIT_BINS, from sss::exit_radiance_factor

@@ -45,7 +45,13 @@ int main(int argc, char** argv) {
     app.add_option("--out", out_png, "PNG output (sRGB, tone-mapped)");
     app.add_option("--exr", out_exr, "EXR output (linear HDR)");
     app.add_option("--size", size, "frame size WxH")->capture_default_str();
-    app.add_option("--method", method, "texture | off")->check(CLI::IsMember({"texture", "off"}))->capture_default_str();
+    double error_budget = 0.02;
+    app.add_option("--method", method, "texture | off | screen | auto (per object, the cheapest within --error-budget)")
+        ->check(CLI::IsMember({"texture", "off", "screen", "auto"}))
+        ->capture_default_str();
+    app.add_option("--error-budget", error_budget, "method auto: largest predicted error per object (fraction, e.g. 0.02)")
+        ->check(cli::PositiveFinite)
+        ->capture_default_str();
     app.add_option("--irradiance-size", irradiance_size, "pin the irradiance texture size (power of two; 0 = auto)")
         ->check(cli::NonNegativeInteger);
     app.add_flag("--explain", explain, "print the frame plan and why each pass is in or out");
@@ -69,7 +75,8 @@ int main(int argc, char** argv) {
         cli::ProgressNotice progress("skin-capture");
         render::RenderOptions options;
         std::tie(options.width, options.height) = cli::parse_size(size, "--size");
-        options.method = method == "off" ? render::Method::Off : render::Method::TextureSpace;
+        options.method = *render::parse_method(method);
+        options.error_budget = error_budget;
         if (irradiance_size && (irradiance_size & (irradiance_size - 1) || irradiance_size < 16 || irradiance_size > 8192))
             throw std::runtime_error("--irradiance-size: expected a power of two in 16..8192, got " +
                                      std::to_string(irradiance_size));

@@ -128,7 +128,7 @@ public:
         camera_ = base_scene_.camera;
         lights_ = base_scene_.lights;
         view_ = o.view;
-        render_options_.method = o.method == "off" ? render::Method::Off : render::Method::TextureSpace;
+        render_options_.method = *render::parse_method(o.method);
         render_options_.irradiance_size = o.irradiance_size;
         render_options_.exposure = o.exposure;
         collect_profiles();
@@ -618,10 +618,15 @@ void Viewer::build_panel(const render::FramePlan& plan) {
     ImGui::PushItemWidth(200);
     ImGui::TextDisabled("%s, %ux%u", ctx_.device_name().c_str(), plan.options.width, plan.options.height);
 
-    int method = render_options_.method == render::Method::Off ? 1 : 0;
-    const char* methods[] = {"texture-space", "off"};
-    if (ImGui::Combo("method", &method, methods, 2))
-        render_options_.method = method == 1 ? render::Method::Off : render::Method::TextureSpace;
+    // Same order as render::Method.
+    int method = int(render_options_.method);
+    const char* methods[] = {"texture-space", "off", "screen-space", "auto (per object)"};
+    if (ImGui::Combo("method", &method, methods, 4)) render_options_.method = render::Method(method);
+    if (render_options_.method == render::Method::Auto) {
+        float budget = float(100 * render_options_.error_budget);
+        if (ImGui::SliderFloat("error budget %", &budget, 0.1f, 20.0f, "%.1f", ImGuiSliderFlags_Logarithmic))
+            render_options_.error_budget = budget / 100.0;
+    }
 
     if (base_scene_.objects.size() > 1) {
         std::vector<const char*> names;
@@ -877,7 +882,9 @@ int main(int argc, char** argv) {
     bool no_vsync = false, no_ui = false;
     app.add_option("--scene", o.scene_path, "scene JSON (default: the embedded default scene)");
     app.add_option("--size", size, "window size WxH (default 1280x720)");
-    app.add_option("--method", o.method, "texture | off")->check(CLI::IsMember({"texture", "off"}))->capture_default_str();
+    app.add_option("--method", o.method, "texture | off | screen | auto")
+        ->check(CLI::IsMember({"texture", "off", "screen", "auto"}))
+        ->capture_default_str();
     app.add_option("--irradiance-size", o.irradiance_size, "pin the irradiance texture size (power of two; 0 = auto)")
         ->check(cli::NonNegativeInteger);
     app.add_option("--exposure", o.exposure, "exposure multiplier before tone mapping")->check(cli::PositiveFinite)->capture_default_str();

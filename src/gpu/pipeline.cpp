@@ -140,6 +140,13 @@ Unique<VkPipeline> make_graphics_pipeline(const Context& ctx, const GraphicsPipe
     depth.depthCompareOp = d.depth_compare;
     std::vector<VkPipelineColorBlendAttachmentState> blend(d.color_formats.size());
     for (auto& b : blend) b.colorWriteMask = 0xF;
+    if (d.additive_blend && !blend.empty()) {
+        blend[0].blendEnable = VK_TRUE;
+        blend[0].srcColorBlendFactor = blend[0].dstColorBlendFactor = VK_BLEND_FACTOR_ONE;
+        blend[0].srcAlphaBlendFactor = VK_BLEND_FACTOR_ZERO;
+        blend[0].dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+        blend[0].colorBlendOp = blend[0].alphaBlendOp = VK_BLEND_OP_ADD;
+    }
     VkPipelineColorBlendStateCreateInfo blending{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
     blending.attachmentCount = uint32_t(blend.size());
     blending.pAttachments = blend.data();

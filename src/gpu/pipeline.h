@@ -56,6 +56,9 @@ struct GraphicsPipelineDesc {
     VkCompareOp depth_compare = VK_COMPARE_OP_LESS_OR_EQUAL;
     VkCullModeFlags cull = VK_CULL_MODE_NONE;
     bool depth_bias = false;
+    // Colour attachment 0 adds the fragment to what is there (ONE + ONE): a pass that adds one
+    // term to an image an earlier pass made (the screen-space composite).
+    bool additive_blend = false;
 };
 
 Unique<VkPipeline> make_graphics_pipeline(const Context& ctx, const GraphicsPipelineDesc& desc);

@@ -3,7 +3,8 @@ file(GLOB RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 
 # The frame plan and blur kernels are plain CPU code: a library of their own, so the offline tool
 # can report what a profile costs the renderer without linking Vulkan.
-set(RENDER_PLAN_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/frame_plan.cpp ${CMAKE_CURRENT_SOURCE_DIR}/blur_kernel.cpp)
+set(RENDER_PLAN_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/frame_plan.cpp ${CMAKE_CURRENT_SOURCE_DIR}/blur_kernel.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/lod.cpp)
 list(REMOVE_ITEM RENDER_SOURCES ${RENDER_PLAN_SOURCES})
 add_library(render_plan STATIC ${RENDER_PLAN_SOURCES})
 target_include_directories(render_plan PUBLIC ${CMAKE_SOURCE_DIR}/src)

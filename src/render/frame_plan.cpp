@@ -1,6 +1,7 @@
 #include "render/frame_plan.h"
 
 #include "render/gpu_types.h"
+#include "render/lod.h"
 
 #include <algorithm>
 #include <cmath>
@@ -25,6 +26,11 @@ constexpr int kMaxHalfTaps = 15;
 // variance-matched weights (the chain's variances stay exact); 3 sigma would cost 2 more fetches
 // per pass for the first level.
 constexpr double kKernelHalfWidthSigmas = 2.5;
+// Screen space ends its kernels at 3 sigma: truncated at 2.5 sigma, the variance-matched weights
+// widen the kernel's core by ~5 % (a truncated unit Gaussian has variance 0.911), which the
+// 25-75 % width of an edge seen through one level shows (test profile, green: +3.5 % at 2.5 sigma,
+// ScreenSpaceEdgeSeenAt45DegreesKeepsItsWidthInMm); at 3 sigma the variance is 0.973.
+constexpr double kScreenKernelHalfWidthSigmas = 3.0;
 // The texture carries only Gaussians at least a texel wide (the narrower ones are evaluated at the
 // pixel in the camera pass), so half a texel per pixel keeps every blurred level at >= 2 pixels.
 constexpr double kTexelsPerPixel = 0.5;               // matches MAX_TAPS = 31 in shaders/blur.frag
@@ -39,6 +45,8 @@ std::string fmt(double v, int precision = 3) {
 
 std::string rgb_str(const sss::Rgb& c) { return "(" + fmt(c[0]) + ", " + fmt(c[1]) + ", " + fmt(c[2]) + ")"; }
 
+}  // namespace
+
 // Screen radius in pixels of a world-space sphere seen by the camera.
 double screen_radius_px(const Camera& cam, const RenderOptions& o, glm::vec3 center, float radius) {
     if (cam.orthographic) return radius / (0.5 * cam.ortho_height) * 0.5 * o.height;
@@ -46,6 +54,17 @@ double screen_radius_px(const Camera& cam, const RenderOptions& o, glm::vec3 cen
     const double t = std::tan(0.5 * double(cam.fov_y_deg) * std::numbers::pi / 180.0);
     return radius / (std::sqrt(d * d - double(radius) * radius) * t) * 0.5 * o.height;
 }
+
+// A surface patch facing the camera at the bounding sphere's distance gets kTexelsPerPixel texels
+// per pixel along each axis: N^2 = area_mm2 * (kTexelsPerPixel r_px / R_mm)^2 / uv_coverage.
+double footprint_irradiance_texels(const ObjectStats& st, double r_px, double radius_mm) {
+    return std::sqrt(st.surface_area_mm2 / std::max(st.uv_coverage, 1e-3)) * kTexelsPerPixel * r_px / radius_mm;
+}
+uint32_t footprint_irradiance_size(double texels) {
+    return std::clamp(round_pow2(texels), kMinIrradianceSize, kMaxIrradianceSize);
+}
+
+namespace {
 
 }  // namespace
 
@@ -167,6 +186,126 @@ double edge_error_of(const EdgeModel& m, int c, double texture_weight) {
     return worst / m.total[c];
 }
 
+
+// Screen-space diffusion of one object (issue 9): the Gaussian chain of texture space, run over the
+// camera pass' diffuse irradiance in screen space (the sum-of-Gaussians screen-space method of
+// Jimenez et al. 2009, "Screen-space perceptual rendering of human skin").
+//   M(x) = w_0 E(x) + sum_k w_k (G(v_k) * E)(x),   level k = G(v_k - v_{k-1}) * level k-1
+// Gaussians narrower than a pixel at the object's distance (sigma < pixel_mm) join the unblurred
+// weight w_0, evaluated at the pixel as texture space does with those narrower than a texel.
+// Why a chain and not Jimenez et al. 2015's single separable kernel: a sum of Gaussians is not
+// separable; the best separable kernel (the product of the profile's 1-D marginal with itself)
+// reproduces edges along x and y exactly but at 45 degrees it is
+// sum_jk w_j w_k Phi(d / sqrt((v_j + v_k) / 2)) / W^2, which misses sum_k w_k Phi(d / sigma_k) / W
+// by up to 3.0 / 2.8 / 3.1 % (the render tests' profile), 7.4 / 4.4 / 2.7 % (GPU Gems 3) and
+// 5.9 / 6.4 / 6.4 % (skin1) of the plateau (tests/render/test_render_kernel.cpp,
+// SeparableProductKernelMissesTheEdgeAt45Degrees); each Gaussian of the chain is separable, so the
+// chain is exact at every angle. Taps: the texture-space kernels (make_blur_taps: sampled
+// Gaussian, discrete variance = the increment exactly) at one pixel's spacing at the object's
+// distance, wider where 3 sigma needs more than 2 kMaxHalfTaps taps a side; the shader turns mm
+// into pixels with each pixel's own surface mm per pixel (|dP/dx|, |dP/dy|: perspective and
+// orthographic alike, and foreshortening, so the blur follows the surface) and rejects taps of
+// another object or whose depth differs from the centre's by more than the level's reach
+// (3 sigma_k, beyond which its kernel carries 0.3 % of its light), renormalising by the
+// weights kept (the images carry (E a, a), a the coverage, as the texture-space atlas does).
+void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBounds& bounds, const RenderOptions& options,
+                        int oi, ObjectPlan& op, FramePlan& plan, std::vector<PlannedPass>& passes) {
+    const Object& obj = scene.objects[oi];
+    const auto& profile = *obj.material.profile;
+    const std::string tag = "[" + obj.name + "]";
+    const double r_px = screen_radius_px(scene.camera, options, st.center, st.radius);
+    const double radius_mm = st.radius / obj.world_units_per_mm;
+    op.pixel_mm = r_px > 0 ? radius_mm / r_px : 0.0;
+    glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+    for (const Vertex& v : obj.mesh.vertices) lo = glm::min(lo, v.position), hi = glm::max(hi, v.position);
+    op.screen_rect = obj.mesh.vertices.empty() ? std::array<uint32_t, 4>{0, 0, 0, 0}
+                                               : screen_rect(scene.camera, bounds, obj.model, lo, hi, options.width, options.height);
+    const auto& rect = op.screen_rect;
+    for (const char* k : {"stretch", "irradiance", "blur"})
+        plan.left_out.push_back({k + tag, "screen-space diffusion: no texture atlas"});
+    if (obj.material.profile->transmittance)
+        plan.left_out.push_back({"transmission" + tag, "screen-space diffusion carries no light through thin parts "
+                                                       "(texture space only)"});
+    if (rect[2] == 0 || rect[3] == 0) {
+        op.notes.push_back("screen space: the object covers no pixel");
+        return;
+    }
+    double prev_var = 0;
+    for (int g = 0; g < int(profile.gaussians.size()); ++g) {
+        const auto& term = profile.gaussians[g];
+        const double sigma = std::sqrt(term.variance_mm2);
+        const std::string gname = "gaussian " + std::to_string(g) + " (v = " + fmt(term.variance_mm2) + " mm^2)";
+        if (sigma < op.pixel_mm) {
+            for (int c = 0; c < 3; ++c) op.unblurred_weight[c] += term.weights[c];
+            plan.left_out.push_back({"screen-blur" + tag + "[g" + std::to_string(g) + "]",
+                                     gname + ": sigma " + fmt(sigma) + " mm is narrower than a pixel (" + fmt(op.pixel_mm) +
+                                         " mm); its weight joins the unblurred term"});
+            continue;
+        }
+        if (term.weights[0] + term.weights[1] + term.weights[2] <= 0) {
+            plan.left_out.push_back({"screen-blur" + tag + "[g" + std::to_string(g) + "]", gname + ": zero weight"});
+            continue;
+        }
+        PlannedLevel lv;
+        lv.gaussian = g;
+        lv.variance_mm2 = term.variance_mm2;
+        lv.increment_mm2 = term.variance_mm2 - prev_var;
+        lv.weight = term.weights;
+        const int level = int(op.levels.size());
+        // One pixel apart at the object's distance, paired into bilinear fetches (the shader
+        // interpolates linearly between the two pixels either side of a tap, so a pair is exact
+        // there, Rakos 2010); whole pixels further apart only where 3 sigma needs more than
+        // 2 kMaxHalfTaps taps a side (31 fetches). Sparser taps would alias a sharp input: each
+        // pixel would see its own sub-grid of the step (a +-1 % ripple of period 2 px, measured).
+        const double spacing =
+            op.pixel_mm * std::max(1.0, std::ceil(kScreenKernelHalfWidthSigmas * std::sqrt(lv.increment_mm2) /
+                                                  (2 * kMaxHalfTaps * op.pixel_mm) - 1e-9));
+        if (level == 0 && spacing > op.pixel_mm)
+            op.notes.push_back(gname + ": taps " + fmt(spacing / op.pixel_mm) + " pixels apart (the kernel is " +
+                               fmt(2 * kScreenKernelHalfWidthSigmas * std::sqrt(lv.increment_mm2) / op.pixel_mm) +
+                               " pixels wide): the unblurred irradiance is sampled sparsely and may alias");
+        const auto texel_taps = make_blur_taps(lv.increment_mm2, spacing, 2 * kMaxHalfTaps, kScreenKernelHalfWidthSigmas);
+        const auto taps = pair_for_bilinear(texel_taps);
+        const double reach = kScreenKernelHalfWidthSigmas * sigma;
+        for (PassKind kind : {PassKind::ScreenBlurX, PassKind::ScreenBlurY}) {
+            const bool x = kind == PassKind::ScreenBlurX;
+            PlannedPass b{kind, std::string(pass_kind_name(kind)) + tag + "[" + std::to_string(level) + "]"};
+            b.object = oi;
+            b.level = level;
+            b.width = options.width;
+            b.height = options.height;
+            b.rect = rect;
+            b.depth_tolerance_mm = reach;
+            b.reads = {x ? (level == 0 ? std::string(kScreenIrradiance) : screen_level_name(level - 1)) : kScreenTemp,
+                       kScreenDepth};
+            b.writes = {x ? std::string(kScreenTemp) : screen_level_name(level)};
+            b.taps = taps;
+            b.why = gname + ": adds " + fmt(lv.increment_mm2) + " mm^2, " + std::to_string(texel_taps.size()) + " taps " +
+                    fmt(spacing) + " mm apart in " + std::to_string(taps.size()) + " bilinear fetches, over the object's " + std::to_string(rect[2]) + "x" +
+                    std::to_string(rect[3]) + " pixels; taps deeper or shallower than " + fmt(reach) +
+                    " mm (3 sigma) from the centre or of another object are left out";
+            lv.taps += int(taps.size());
+            passes.push_back(b);
+        }
+        op.levels.push_back(lv);
+        prev_var = term.variance_mm2;
+    }
+    PlannedPass c{PassKind::ScreenComposite, "screen-composite" + tag};
+    c.object = oi;
+    c.width = options.width;
+    c.height = options.height;
+    c.rect = rect;
+    c.reads = {kScreenIrradiance, kScreenExit, kScreenDepth};
+    for (int l = 0; l < int(op.levels.size()); ++l) c.reads.push_back(screen_level_name(l));
+    c.writes = {"hdr"};
+    c.why = "adds the diffuse radiance (unblurred " + rgb_str(op.unblurred_weight) + " + " +
+            std::to_string(op.levels.size()) + " blurred levels) times the exit factor to the object's pixels";
+    passes.push_back(c);
+    op.notes.push_back("screen space: pixel " + fmt(op.pixel_mm) + " mm, " + std::to_string(op.levels.size()) +
+                       " blurred levels over " + std::to_string(rect[2]) + "x" + std::to_string(rect[3]) +
+                       " pixels at (" + std::to_string(rect[0]) + ", " + std::to_string(rect[1]) + ")");
+}
+
 }  // namespace
 
 sss::Rgb expected_edge_error(const sss::DiffusionProfile& profile, const std::vector<bool>& unblurred, double pixel_mm,
@@ -205,6 +344,9 @@ const char* pass_kind_name(PassKind kind) {
         case PassKind::Final: return "final";
         case PassKind::Tonemap: return "tonemap";
         case PassKind::FloorCopy: return "floor-copy";
+        case PassKind::ScreenBlurX: return "screen-blur-x";
+        case PassKind::ScreenBlurY: return "screen-blur-y";
+        case PassKind::ScreenComposite: return "screen-composite";
     }
     return "?";
 }
@@ -216,6 +358,48 @@ std::string level_name(const Object& o, int level) { return "level[" + o.name + 
 std::string blur_temp_name(const Object& o, int level) { return "blur-temp[" + o.name + "][" + std::to_string(level) + "]"; }
 std::string exitance_name(const Object& o) { return "exitance[" + o.name + "]"; }
 std::string transmitted_name(const Object& o) { return "transmitted[" + o.name + "]"; }
+std::string screen_level_name(int level) { return "screen-level[" + std::to_string(level) + "]"; }
+
+const char* method_name(Method m) {
+    switch (m) {
+        case Method::TextureSpace: return "texture";
+        case Method::Off: return "off";
+        case Method::Screen: return "screen";
+        case Method::Auto: return "auto";
+    }
+    return "?";
+}
+std::optional<Method> parse_method(const std::string& name) {
+    for (Method m : {Method::TextureSpace, Method::Off, Method::Screen, Method::Auto})
+        if (name == method_name(m)) return m;
+    return std::nullopt;
+}
+const char* object_method_name(ObjectMethod m) {
+    switch (m) {
+        case ObjectMethod::Local: return "local diffuse";
+        case ObjectMethod::TextureSpace: return "texture-space";
+        case ObjectMethod::ScreenSpace: return "screen-space";
+    }
+    return "?";
+}
+
+std::array<uint32_t, 4> screen_rect(const Camera& cam, const SceneBounds& bounds, const glm::mat4& model, glm::vec3 lo,
+                                    glm::vec3 hi, uint32_t width, uint32_t height) {
+    const glm::mat4 vp = camera_view_proj(cam, bounds, width, height) * model;
+    double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30;
+    for (int i = 0; i < 8; ++i) {
+        const glm::vec3 corner(i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z);
+        const glm::vec4 c = vp * glm::vec4(corner, 1.0f);
+        if (!(c.w > 1e-6f * std::abs(c.x) + 1e-30f) && !cam.orthographic) return {0, 0, width, height};
+        const double x = (c.x / c.w * 0.5 + 0.5) * width, y = (c.y / c.w * 0.5 + 0.5) * height;
+        x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+    }
+    // Whole pixels whose centres may lie inside, one more each side (rasterisation rounding).
+    const auto clampi = [](double v, uint32_t hi) { return uint32_t(std::clamp(v, 0.0, double(hi))); };
+    const uint32_t ax = clampi(std::floor(x0) - 1, width), bx = clampi(std::ceil(x1) + 1, width);
+    const uint32_t ay = clampi(std::floor(y0) - 1, height), by = clampi(std::ceil(y1) + 1, height);
+    return {ax, ay, bx - ax, by - ay};
+}
 
 sss::Rgb transmission_share(const Scene& scene, const ObjectStats& st, int oi, int li) {
     sss::Rgb share{0, 0, 0};
@@ -299,7 +483,10 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
     std::vector<std::string> shadow_reads;
     for (int s = 0; s < int(plan.shadowed_lights.size()); ++s) shadow_reads.push_back(shadow_map_name(s));
 
-    // 2. Texture-space diffusion per object with a profile.
+    // 2. Texture-space diffusion per object with a profile (or screen space, planned after the
+    // camera pass whose images it blurs, or local diffuse).
+    const SceneBounds bounds = scene_bounds(stats);
+    std::vector<PlannedPass> screen_passes;
     for (int oi = 0; oi < int(scene.objects.size()); ++oi) {
         const Object& obj = scene.objects[oi];
         const ObjectStats& st = stats[oi];
@@ -308,15 +495,34 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         const auto& profile = obj.material.profile;
         if (profile) op.total_reflectance = profile->weight_sum();
         const std::string tag = "[" + obj.name + "]";
-        if (!profile || options.method == Method::Off) {
+        ObjectMethod chosen = options.method == Method::Off      ? ObjectMethod::Local
+                              : options.method == Method::Screen ? ObjectMethod::ScreenSpace
+                                                                 : ObjectMethod::TextureSpace;
+        if (profile && options.method == Method::Auto) {
+            const LodChoice lod = choose_lod(scene, st, options, oi);
+            chosen = lod.method;
+            op.predicted_error = lod.predicted_error;
+            op.predicted_cost = lod.predicted_cost;
+            op.lod_why = lod.why;
+            op.notes.push_back("auto: " + lod.why);
+        }
+        if (profile && chosen == ObjectMethod::ScreenSpace) {
+            op.method = ObjectMethod::ScreenSpace;
+            plan_screen_object(scene, st, bounds, options, oi, op, plan, screen_passes);
+            plan.objects.push_back(op);
+            continue;
+        }
+        if (!profile || chosen == ObjectMethod::Local) {
             const std::string why = !profile ? "object '" + obj.name + "' has no diffusion profile"
-                                             : "method off: diffuse is evaluated locally";
+                                  : options.method == Method::Auto ? "auto: local diffuse"
+                                                                   : "method off: diffuse is evaluated locally";
             for (const char* k : {"stretch", "irradiance", "blur"}) plan.left_out.push_back({k + tag, why});
             op.notes.push_back(why + (profile ? ", scaled by the profile's total reflectance" : ""));
             plan.objects.push_back(op);
             continue;
         }
         op.texture_space = true;
+        op.method = ObjectMethod::TextureSpace;
 
         // Irradiance size: pinned, or matched to the object's pixel density on screen. A surface
         // patch facing the camera at the bounding sphere's distance gets kTexelsPerPixel texels
@@ -327,9 +533,8 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             op.irradiance_size = options.irradiance_size;
             op.size_why = "pinned by --irradiance-size";
         } else {
-            const double n =
-                std::sqrt(st.surface_area_mm2 / std::max(st.uv_coverage, 1e-3)) * kTexelsPerPixel * r_px / radius_mm;
-            op.irradiance_size = std::clamp(round_pow2(n), kMinIrradianceSize, kMaxIrradianceSize);
+            const double n = footprint_irradiance_texels(st, r_px, radius_mm);
+            op.irradiance_size = footprint_irradiance_size(n);
             op.size_why = "screen footprint: radius " + fmt(r_px, 4) + " px needs about " + fmt(n, 4) +
                           " texels across (nearest power of two, clamped to " + std::to_string(kMinIrradianceSize) +
                           ".." + std::to_string(kMaxIrradianceSize) + ")";
@@ -656,7 +861,14 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
     }
     fin.writes = {"hdr", "depth"};
     fin.why = options.specular ? "diffuse + specular into linear HDR" : "diffuse only (specular layer off)";
+    const bool any_screen = std::any_of(plan.objects.begin(), plan.objects.end(), [](const ObjectPlan& op) { return op.screen_space(); });
+    if (any_screen) {
+        fin.writes.insert(fin.writes.end(), {kScreenIrradiance, kScreenExit, kScreenDepth});
+        fin.why += "; screen-space objects: specular only into HDR, their diffuse irradiance (times the pre-scatter "
+                   "albedo), exit factor, depth and id into separate images";
+    }
     plan.passes.push_back(fin);
+    plan.passes.insert(plan.passes.end(), screen_passes.begin(), screen_passes.end());
     if (!options.specular) plan.left_out.push_back({"specular", "switched off by the options"});
 
     PlannedPass tm{PassKind::Tonemap, "tonemap"};
@@ -693,7 +905,7 @@ std::vector<std::string> FramePlan::pass_names() const {
 std::string FramePlan::explain() const {
     std::ostringstream s;
     s << "frame plan: " << options.width << "x" << options.height << ", method "
-      << (options.method == Method::TextureSpace ? "texture" : "off") << ", " << passes.size() << " passes\n";
+      << method_name(options.method) << ", " << passes.size() << " passes\n";
     for (const auto& p : passes) {
         s << "  run  " << p.name << "  " << p.width << "x" << p.height << "  -- " << p.why << "\n";
     }
@@ -702,12 +914,18 @@ std::string FramePlan::explain() const {
         s << "  object " << op.object << ": "
           << (op.texture_space ? "texture-space, irradiance " + std::to_string(op.irradiance_size) + "^2, texel " +
                                      fmt(op.texel_mm) + " mm, " + std::to_string(op.levels.size()) + " blurred levels"
-                               : std::string("local diffuse"))
+                               : op.screen_space() ? "screen-space, " + std::to_string(op.levels.size()) + " blurred levels"
+                                                   : std::string("local diffuse"))
           << ", unblurred weight " << rgb_str(op.unblurred_weight) << ", total reflectance "
           << rgb_str(op.total_reflectance);
         if (op.texture_space)
             s << ", pixel " << fmt(op.pixel_mm) << " mm, expected error at a hard shadow edge " << rgb_str(op.edge_error)
               << " of the plateau";
+        if (op.screen_space()) s << ", pixel " << fmt(op.pixel_mm) << " mm";
+        if (op.predicted_error >= 0)
+            s << "; auto chose " << object_method_name(op.method) << ": predicted error " << fmt(100 * op.predicted_error)
+              << " % (budget " << fmt(100 * options.error_budget) << " %), predicted cost " << fmt(op.predicted_cost)
+              << " fetches";
         s << "\n";
         for (const auto& n : op.notes) s << "    note: " << n << "\n";
     }
@@ -730,7 +948,9 @@ nlohmann::json FramePlan::to_json() const {
                                 {"pixel_mm", op.pixel_mm}, {"unblurred_weight", op.unblurred_weight},
                                 {"texture_weight", op.texture_weight},
                                 {"transmission_lights", op.transmission_lights},
-                                {"expected_edge_error", op.edge_error}});
+                                {"expected_edge_error", op.edge_error},
+                                {"method", object_method_name(op.method)}, {"screen_rect", op.screen_rect},
+                                {"predicted_error", op.predicted_error}, {"predicted_cost", op.predicted_cost}});
     j["left_out"] = nlohmann::json::array();
     for (const auto& l : left_out) j["left_out"].push_back({{"name", l.name}, {"why", l.why}});
     return j;

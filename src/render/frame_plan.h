@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,7 +21,17 @@ namespace render {
 // The renderer draws the CPU scene (src/scene/) and names its types unqualified.
 using namespace scene;
 
-enum class Method { TextureSpace, Off };
+// texture: texture-space diffusion for every object with a profile; off: local diffuse;
+// screen: screen-space diffusion (issue 9) from the same profiles; auto: per object and frame the
+// cheapest of the three whose error predicted from measurements (src/render/lod.h) stays under
+// RenderOptions::error_budget.
+enum class Method { TextureSpace, Off, Screen, Auto };
+const char* method_name(Method m);
+// "texture" | "off" | "screen" | "auto" (the command lines' --method); std::nullopt otherwise.
+std::optional<Method> parse_method(const std::string& name);
+// What the plan chose for one object.
+enum class ObjectMethod { Local, TextureSpace, ScreenSpace };
+const char* object_method_name(ObjectMethod m);
 // Transmission through thin parts (issue 10): the plan's rule (Auto), or forced on / off (tests,
 // benchmarks: On still needs a transmittance table and a shadowed light).
 enum class Transmission { Auto, On, Off };
@@ -45,6 +56,9 @@ struct RenderOptions {
     // Largest error at a hard shadow edge, against the physical response of the whole profile,
     // that the plan accepts without a note (see expected_edge_error).
     double edge_error_budget = 0.03;
+    // Method auto: largest predicted error (relative RMS of the diffuse radiance that choosing a
+    // cheaper method adds, see src/render/lod.h) accepted per object.
+    double error_budget = 0.02;
 };
 
 enum class PassKind {
@@ -53,7 +67,11 @@ enum class PassKind {
     Surface,          // static mesh: bake position, normal, tangent frame and footprint per atlas texel (once)
     Irradiance,       // the mesh rasterised into its atlas (deforming meshes, or baking switched off)
     IrradianceAtlas,  // a full-atlas pass over the baked surface's texels (static meshes)
-    BlurU, BlurV, Exitance, Final, Tonemap, FloorCopy
+    BlurU, BlurV, Exitance, Final, Tonemap, FloorCopy,
+    // Screen-space diffusion (issue 9): one 1-D pass of the Gaussian chain over the camera pass'
+    // diffuse irradiance along x or y, scissored to one object's pixels, and the composite that
+    // adds the object's diffuse radiance to the HDR image.
+    ScreenBlurX, ScreenBlurY, ScreenComposite
 };
 const char* pass_kind_name(PassKind kind);
 
@@ -76,6 +94,11 @@ struct PlannedPass {
     // Second blur pass of a pair: its lines' geodesic curvature kappa (measured along the first
     // pass' axis) widens its variance by 1 + curvature_variance_mm2 kappa^2 (see make_frame_plan).
     double curvature_variance_mm2 = 0;
+    // Screen-space passes: the pixels they touch (x, y, width, height; the object's projected
+    // bounds, so the cost follows the pixels it covers) and the depth difference beyond which a
+    // tap is not on the centre's surface (mm).
+    std::array<uint32_t, 4> rect{0, 0, 0, 0};
+    double depth_tolerance_mm = 0;
 };
 
 struct LeftOut {
@@ -94,7 +117,15 @@ struct PlannedLevel {
 
 struct ObjectPlan {
     int object = -1;
-    bool texture_space = false;
+    ObjectMethod method = ObjectMethod::Local;
+    bool texture_space = false;     // method == TextureSpace
+    bool screen_space() const { return method == ObjectMethod::ScreenSpace; }
+    // Screen space: the object's pixels (x, y, width, height) from its projected bounding sphere.
+    std::array<uint32_t, 4> screen_rect{0, 0, 0, 0};
+    // Method auto: the choice, its predicted error and cost, and why (see src/render/lod.h).
+    double predicted_error = -1;    // < 0: not predicted (method not auto)
+    double predicted_cost = 0;      // fetches per frame
+    std::string lod_why;
     uint32_t irradiance_size = 0;
     uint32_t stretch_size = 0;
     std::string size_why;
@@ -158,6 +189,12 @@ sss::Rgb expected_edge_error(const sss::DiffusionProfile& profile, const std::ve
                              double texel_mm = 0, const sss::Rgb& texture_weight = {0, 0, 0},
                              double map_texel_mm = 0);
 
+// Screen radius in pixels of a world bounding sphere, and the texture-space irradiance size the
+// plan gives an object of that footprint (texels across, and the power of two it is rounded to).
+double screen_radius_px(const Camera& cam, const RenderOptions& o, glm::vec3 center, float radius);
+double footprint_irradiance_texels(const ObjectStats& st, double r_px, double radius_mm);
+uint32_t footprint_irradiance_size(double texels);
+
 FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& stats, const RenderOptions& options,
                           const PlanState& state);
 
@@ -169,6 +206,21 @@ std::string level_name(const Object& o, int level);
 std::string blur_temp_name(const Object& o, int level);
 std::string exitance_name(const Object& o);
 std::string transmitted_name(const Object& o);
+// Screen-space diffusion's images, shared by every screen-space object of the frame (each pass
+// writes only its own object's pixels): the camera pass' diffuse irradiance times the
+// pre-scatter albedo (a = coverage), the per-pixel exit factor (post-scatter albedo times L/M),
+// depth and id (x: depth along the view axis in mm, y: object index + 1, 0 for anything else,
+// z, w: surface mm per pixel along x and y), the blur's intermediate and the chain's levels.
+inline constexpr const char* kScreenIrradiance = "screen-irradiance";
+inline constexpr const char* kScreenExit = "screen-exit";
+inline constexpr const char* kScreenDepth = "screen-depth";
+inline constexpr const char* kScreenTemp = "screen-temp";
+std::string screen_level_name(int level);
+// Pixels (x, y, width, height) that an object-space box [lo, hi] placed by `model` may cover in a
+// width x height frame of the camera (its 8 corners projected, a pixel more each side; the whole
+// frame if a corner is behind the eye).
+std::array<uint32_t, 4> screen_rect(const Camera& cam, const SceneBounds& bounds, const glm::mat4& model, glm::vec3 lo,
+                                    glm::vec3 hi, uint32_t width, uint32_t height);
 
 // Exitance that light `light` adds by transmission through the object's thin parts the camera
 // sees, per channel, as a share of what the camera-facing surface would reflect lit at normal

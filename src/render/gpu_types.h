@@ -26,6 +26,7 @@ struct alignas(16) FrameBlock {
     glm::vec4 ambient;
     glm::ivec4 counts;
     LightData lights[kMaxLights];
+    glm::vec4 camera_forward;  // xyz: unit view direction (screen-space depth along it)
 };
 
 struct alignas(16) ObjectBlock {
@@ -57,6 +58,13 @@ struct PostPush {
     glm::vec2 area_exponent;  // PlannedPass::area_exponent
     glm::vec2 curvature_axis; // the first pass' axis (the second pass measures its lines' curvature along it)
     float curvature_variance; // PlannedPass::curvature_variance_mm2 (0: none)
+};
+
+// shaders/screen_common.glsl's push block.
+struct ScreenPush {
+    glm::ivec2 direction;
+    float object_id;
+    float tolerance_mm;
 };
 
 }  // namespace render

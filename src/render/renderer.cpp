@@ -15,6 +15,9 @@
 #include "shaders/blur.frag.h"
 #include "shaders/dilate.frag.h"
 #include "shaders/final.frag.h"
+#include "shaders/final_screen.frag.h"
+#include "shaders/screen_blur.frag.h"
+#include "shaders/screen_composite.frag.h"
 #include "shaders/floor_copy.frag.h"
 #include "shaders/fullscreen.vert.h"
 #include "shaders/irradiance.frag.h"
@@ -49,7 +52,7 @@ bool starts_with(const std::string& s, const char* prefix) { return s.rfind(pref
 VkFormat format_of(const std::string& name) {
     if (name == "ldr") return kLdrFormat;
     if (name == "depth" || starts_with(name, "shadow-map") || starts_with(name, "surface-mask")) return kDepthFormat;
-    if (starts_with(name, "surface[")) return kSurfaceFormat;
+    if (starts_with(name, "surface[") || name == kScreenDepth) return kSurfaceFormat;  // depth and id: 32-bit floats
     return kColorFormat;
 }
 constexpr uint32_t kTapBlockStride = 512;  // >= sizeof(TapBlock) and any minUniformBufferOffsetAlignment
@@ -82,18 +85,23 @@ VkRenderingAttachmentInfo attachment(VkImageView view, VkImageLayout layout, VkC
 // Dynamic rendering into `colors` (cleared to clear_color) and an optional depth attachment,
 // cleared to 1 or, with load_depth, kept as it is and only tested against (the irradiance pass
 // over the baked surface's mask).
+// Colours after the first are cleared to 0. With a rect (x, y, width, height; width 0: the whole
+// image) only those pixels are touched, and load_color keeps what the colour images hold there
+// (the screen-space passes: cost follows the object's pixels, other objects' pixels are kept).
 void begin_rendering(VkCommandBuffer cmd, std::initializer_list<gpu::Image*> colors, gpu::Image* depth,
-                     VkClearColorValue clear_color, bool load_depth = false) {
+                     VkClearColorValue clear_color, bool load_depth = false, std::array<uint32_t, 4> rect = {0, 0, 0, 0},
+                     bool load_color = false) {
     const VkExtent2D extent = colors.size() ? (*colors.begin())->extent() : depth->extent();
     std::vector<VkRenderingAttachmentInfo> c;
     VkRenderingAttachmentInfo d{};
     VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
-    info.renderArea = {{0, 0}, extent};
+    info.renderArea = rect[2] ? VkRect2D{{int32_t(rect[0]), int32_t(rect[1])}, {rect[2], rect[3]}} : VkRect2D{{0, 0}, extent};
     info.layerCount = 1;
     for (gpu::Image* color : colors) {
         VkClearValue v{};
-        v.color = clear_color;
+        if (c.empty()) v.color = clear_color;
         c.push_back(attachment(color->view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, v));
+        if (load_color) c.back().loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;
     }
     info.colorAttachmentCount = uint32_t(c.size());
     info.pColorAttachments = c.data();
@@ -109,7 +117,7 @@ void begin_rendering(VkCommandBuffer cmd, std::initializer_list<gpu::Image*> col
     }
     vkCmdBeginRendering(cmd, &info);
     VkViewport vp{0, 0, float(extent.width), float(extent.height), 0, 1};
-    VkRect2D sc{{0, 0}, extent};
+    VkRect2D sc = info.renderArea;
     vkCmdSetViewport(cmd, 0, 1, &vp);
     vkCmdSetScissor(cmd, 0, 1, &sc);
 }
@@ -153,8 +161,8 @@ struct Renderer::GpuObject {
 };
 
 struct Renderer::Pipelines {
-    gpu::Unique<VkDescriptorSetLayout> mesh_set, post_set;
-    gpu::Unique<VkPipelineLayout> mesh_layout, post_layout, shadow_layout;
+    gpu::Unique<VkDescriptorSetLayout> mesh_set, post_set, screen_set;
+    gpu::Unique<VkPipelineLayout> mesh_layout, post_layout, shadow_layout, screen_layout;
     std::map<std::string, gpu::Unique<VkPipeline>> cache;
     gpu::Unique<VkDescriptorPool> pool;
     gpu::Unique<VkSampler> linear_clamp, linear_border, nearest_clamp, shadow_compare, linear_repeat;
@@ -196,6 +204,16 @@ Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
         {2, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER},
     };
     p->post_set = gpu::make_descriptor_set_layout(ctx, post_bindings_desc);
+    const gpu::DescriptorBinding screen_bindings_desc[] = {
+        {0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},
+        {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},
+        {2, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER},
+        {3, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},
+        {4, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, uint32_t(kMaxLevels)},
+    };
+    p->screen_set = gpu::make_descriptor_set_layout(ctx, screen_bindings_desc);
+    VkDescriptorSetLayout ss = p->screen_set;
+    p->screen_layout = gpu::make_pipeline_layout(ctx, std::span(&ss, 1), sizeof(ScreenPush));
     VkDescriptorSetLayout ms = p->mesh_set, ps = p->post_set;
     p->mesh_layout = gpu::make_pipeline_layout(ctx, std::span(&ms, 1), sizeof(glm::vec4));
     p->post_layout = gpu::make_pipeline_layout(ctx, std::span(&ps, 1), sizeof(PostPush));
@@ -444,6 +462,7 @@ void Renderer::update_uniforms(const FramePlan& plan) {
     f.camera_position = cam.orthographic ? glm::vec4(glm::normalize(cam.position - cam.target), 0)
                                          : glm::vec4(cam.position, 1);
     f.ambient = glm::vec4(scene_.ambient, 0);
+    f.camera_forward = glm::vec4(glm::normalize(cam.target - cam.position), 0);
     f.counts = glm::ivec4(int(scene_.lights.size()), 0, 0, 0);
     for (int l = 0; l < int(scene_.lights.size()); ++l) {
         const Light& light = scene_.lights[l];
@@ -482,7 +501,7 @@ void Renderer::update_uniforms(const FramePlan& plan) {
         // (stretch correction off).
         const double j_typ = stats_[oi].mm_per_uv_u * stats_[oi].mm_per_uv_v;
         ob.misc = glm::vec4(1.0f / obj.world_units_per_mm,
-                            plan.options.stretch_correction && j_typ > 0 ? float(1.0 / j_typ) : 0.0f, 0, 0);
+                            plan.options.stretch_correction && j_typ > 0 ? float(1.0 / j_typ) : 0.0f, float(oi + 1), 0);
         ob.unblurred_weight = rgb4(op.texture_space ? op.unblurred_weight : op.total_reflectance);
         for (int k = 0; k < int(op.levels.size()); ++k) ob.level_weight[k] = rgb4(op.levels[k].weight);
         for (int j = 0; j < kExitBins; ++j) ob.exit_factor[j] = exit_factor_[oi][j];
@@ -576,7 +595,7 @@ void Renderer::record(VkCommandBuffer cmd, const FramePlan& plan) {
                                VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
             else
                 img.transition(cmd, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
-                               VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
+                               VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
         }
         timer_.begin(cmd, pass.name);
         record_pass(cmd, plan, pass, tap_block);
@@ -821,18 +840,84 @@ void Renderer::record_pass(VkCommandBuffer cmd, const FramePlan& plan, const Pla
             gpu::Image& hdr = image("hdr");
             gpu::Image& depth = image("depth");
             const glm::vec3 bg = scene_.background;
-            begin_rendering(cmd, {&hdr}, &depth, {{bg.r, bg.g, bg.b, 1.0f}});
+            // With screen-space objects: also their diffuse irradiance, exit factor, depth and id.
+            const bool screen = std::find(pass.writes.begin(), pass.writes.end(), kScreenDepth) != pass.writes.end();
+            if (screen)
+                begin_rendering(cmd, {&hdr, &image(kScreenIrradiance), &image(kScreenExit), &image(kScreenDepth)}, &depth,
+                                {{bg.r, bg.g, bg.b, 1.0f}});
+            else
+                begin_rendering(cmd, {&hdr}, &depth, {{bg.r, bg.g, bg.b, 1.0f}});
             for (int oi = 0; oi < int(scene_.objects.size()); ++oi) {
                 const ObjectPlan& op = plan.objects[oi];
                 auto sc = mesh_spec(oi, op.texture_space, op.camera_level_count(), false, op.transmission());
-                VkPipeline pipe = pipeline_for("final" + spec_key(sc), [&] {
-                    return mesh_desc(spv(mesh_camera_vert_spv), spv(final_frag_spv), sc, kColorFormat, true);
+                if (screen) sc.set(14, op.screen_space() ? 1 : 0);
+                VkPipeline pipe = pipeline_for((screen ? "final-screen" : "final") + spec_key(sc), [&] {
+                    if (!screen) return mesh_desc(spv(mesh_camera_vert_spv), spv(final_frag_spv), sc, kColorFormat, true);
+                    auto d = mesh_desc(spv(mesh_camera_vert_spv), spv(final_screen_frag_spv), sc, kColorFormat, true);
+                    d.color_formats = {kColorFormat, kColorFormat, kColorFormat, kSurfaceFormat};
+                    return d;
                 });
                 VkDescriptorSet set = object_set(plan, oi, true, op.transmission());
                 vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
                 vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, P.mesh_layout, 0, 1, &set, 0, nullptr);
                 draw_object(oi);
             }
+            vkCmdEndRendering(cmd);
+            break;
+        }
+        case PassKind::ScreenBlurX:
+        case PassKind::ScreenBlurY:
+        case PassKind::ScreenComposite: {
+            const int oi = pass.object;
+            if (tap_block >= kMaxTapBlocks) throw gpu::VulkanError("too many blur passes in one frame", VK_ERROR_TOO_MANY_OBJECTS);
+            const bool composite = pass.kind == PassKind::ScreenComposite;
+            const ObjectPlan& op = plan.objects[oi];
+            TapBlock tb{};
+            if (composite) {
+                tb.taps[0] = rgb4(op.unblurred_weight);
+                for (int k = 0; k < int(op.levels.size()); ++k) tb.taps[1 + k] = rgb4(op.levels[k].weight);
+            } else {
+                for (size_t i = 0; i < pass.taps.size() && i < size_t(kMaxTaps); ++i)
+                    tb.taps[i] = glm::vec4(pass.taps[i].offset_mm, pass.taps[i].weight, 0, 0);
+            }
+            P.taps.write(&tb, sizeof(tb), VkDeviceSize(tap_block) * kTapBlockStride);
+            VkDescriptorSet set = gpu::allocate_descriptor_set(ctx_, P.pool, P.screen_set);
+            gpu::write_image(ctx_, set, 0, 0, image(pass.reads[0]).view(), P.nearest_clamp);
+            gpu::write_image(ctx_, set, 1, 0, image(kScreenDepth).view(), P.nearest_clamp);
+            VkDescriptorBufferInfo info{P.taps.get(), VkDeviceSize(tap_block) * kTapBlockStride, sizeof(TapBlock)};
+            VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+            w.dstSet = set;
+            w.dstBinding = 2;
+            w.descriptorCount = 1;
+            w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+            w.pBufferInfo = &info;
+            vkUpdateDescriptorSets(ctx_.device(), 1, &w, 0, nullptr);
+            ++tap_block;
+            gpu::write_image(ctx_, set, 3, 0, composite ? image(kScreenExit).view() : P.black->view(), P.nearest_clamp);
+            for (int k = 0; k < kMaxLevels; ++k)
+                gpu::write_image(ctx_, set, 4, k,
+                                 composite && k < int(op.levels.size()) ? image(screen_level_name(k)).view() : P.black->view(),
+                                 P.nearest_clamp);
+            const int count = composite ? int(op.levels.size()) : int(std::min(pass.taps.size(), size_t(kMaxTaps)));
+            VkPipeline pipe = pipeline_for(std::string(pass_kind_name(pass.kind)) + std::to_string(count), [&] {
+                gpu::GraphicsPipelineDesc d;
+                d.vertex_spirv = spv(fullscreen_vert_spv);
+                d.fragment_spirv = composite ? spv(screen_composite_frag_spv) : spv(screen_blur_frag_spv);
+                d.layout = P.screen_layout;
+                d.color_formats = {kColorFormat};
+                d.additive_blend = composite;
+                d.specialization.set(0, count);
+                return d;
+            });
+            ScreenPush push{};
+            push.direction = pass.kind == PassKind::ScreenBlurY ? glm::ivec2(0, 1) : glm::ivec2(1, 0);
+            push.object_id = float(oi + 1);
+            push.tolerance_mm = float(pass.depth_tolerance_mm);
+            begin_rendering(cmd, {&image(pass.writes[0])}, nullptr, transparent, false, pass.rect, true);
+            vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
+            vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, P.screen_layout, 0, 1, &set, 0, nullptr);
+            vkCmdPushConstants(cmd, P.screen_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push), &push);
+            vkCmdDraw(cmd, 3, 1, 0, 0);
             vkCmdEndRendering(cmd);
             break;
         }

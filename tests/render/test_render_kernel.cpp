@@ -176,3 +176,71 @@ TEST(FramePlanExtremes, ExtremeFiniteSceneValuesStayInsideThePlanRanges) {
         check(s, "world_units_per_mm extreme");
     }
 }
+
+// Why screen space runs a Gaussian chain (Jimenez et al. 2009) and not one separable kernel
+// (Jimenez et al. 2015): a sum of Gaussians is not separable. The separable kernel that reproduces
+// edges along x and y exactly is the product a(x) a(y) of the profile's 1-D marginal
+// a = sum_k w_k g_k / W; at 45 degrees its edge response is the CDF of (x + y)/sqrt 2,
+//   sum_jk w_j w_k Phi(d / sqrt((v_j + v_k) / 2)) / W^2,
+// against the profile's sum_k w_k Phi(d / sigma_k) / W. Over +-3 sigma_max it misses by more than
+// the screen-space acceptance bound (3 % of the plateau) on both shipped skin fits and the GPU Gems
+// 3 profile; each Gaussian of a chain is separable, so the chain is exact at every angle.
+TEST(ScreenKernel, SeparableProductKernelMissesTheEdgeAt45Degrees) {
+    auto Phi = [](double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); };
+    auto worst_45 = [&](const sss::DiffusionProfile& p, bool along_x) {
+        double worst = 0, smax = std::sqrt(p.gaussians.back().variance_mm2);
+        for (int c = 0; c < 3; ++c) {
+            double W = 0;
+            for (const auto& g : p.gaussians) W += g.weights[c];
+            if (W <= 0) continue;
+            for (int i = -300; i <= 300; ++i) {
+                const double d = 3 * smax * i / 300.0;
+                double phys = 0, sep = 0;
+                for (const auto& a : p.gaussians) {
+                    phys += a.weights[c] * Phi(d / std::sqrt(a.variance_mm2)) / W;
+                    if (along_x)  // product kernel, edge along y: only the marginal a(x) matters
+                        sep += a.weights[c] * Phi(d / std::sqrt(a.variance_mm2)) / W;
+                    else
+                        for (const auto& b : p.gaussians)
+                            sep += a.weights[c] * b.weights[c] * Phi(d / std::sqrt(0.5 * (a.variance_mm2 + b.variance_mm2))) / (W * W);
+                }
+                worst = std::max(worst, std::abs(sep - phys));
+            }
+        }
+        return worst;
+    };
+    sss::DiffusionProfile gems;
+    gems.gaussians = {{0.0064, {0.233, 0.455, 0.649}}, {0.0484, {0.100, 0.336, 0.344}}, {0.187, {0.118, 0.198, 0.000}},
+                      {0.567, {0.113, 0.007, 0.007}},  {1.99, {0.358, 0.004, 0.000}},   {7.41, {0.078, 0.000, 0.000}}};
+    const auto skin1 = sss::load_profile(std::string(SKIN_SOURCE_DIR) + "/assets/profiles/skin1.json");
+    sss::DiffusionProfile test;
+    test.gaussians = {{1.0, {0.2, 0.3, 0.1}}, {4.0, {0.3, 0.2, 0.1}}, {16.0, {0.4, 0.1, 0.3}}};
+    for (const sss::DiffusionProfile* p : std::initializer_list<const sss::DiffusionProfile*>{&gems, &skin1, &test})
+        EXPECT_LT(worst_45(*p, true), 1e-12);
+    const double e_gems = worst_45(gems, false), e_skin1 = worst_45(skin1, false), e_test = worst_45(test, false);
+    std::printf("separable product kernel at 45 degrees: GPU Gems 3 %.4f, skin1 %.4f, test profile %.4f of the plateau\n",
+                e_gems, e_skin1, e_test);
+    EXPECT_GT(e_gems, 0.03);
+    EXPECT_GT(e_skin1, 0.03);
+}
+
+// The screen-space passes cover the object's projected bounds, not the frame: a 40 mm cube seen
+// orthographically covers a 40 mm square (plus a pixel each side for rounding).
+TEST(ScreenKernel, ScreenRectIsTheProjectedBounds) {
+    scene::Camera cam;
+    cam.orthographic = true;
+    cam.ortho_height = 100;
+    cam.position = {0, 0, 100};
+    cam.target = {0, 0, 0};
+    cam.up = {0, 1, 0};
+    const scene::SceneBounds b{{0, 0, 0}, 20};
+    const glm::mat4 I(1.0f);
+    const auto r = render::screen_rect(cam, b, glm::translate(I, glm::vec3(10, 0, 0)), glm::vec3(-20), glm::vec3(20), 200, 200);
+    // 200 px per 100 mm: the sphere spans x in [-10, 30] mm -> pixels [80, 160), y in [-20, 20] -> [60, 140).
+    EXPECT_EQ(r[0], 79u);
+    EXPECT_EQ(r[1], 59u);
+    EXPECT_EQ(r[2], 82u);
+    EXPECT_EQ(r[3], 82u);
+    const auto all = render::screen_rect(cam, b, I, glm::vec3(-500), glm::vec3(500), 200, 200);
+    EXPECT_EQ(all, (std::array<uint32_t, 4>{0, 0, 200, 200}));
+}

@@ -56,11 +56,12 @@ struct GpuMethod {
     std::vector<std::string> knobs;
 };
 
-// One line per method. The screen-space method, when the renderer has it, is
-//   {"screen", render::Method::ScreenSpace, {"K", "budget"}},
+// One line per method.
 const std::vector<GpuMethod> kGpuMethods = {
     {"texture", render::Method::TextureSpace, {"K", "irr", "budget", "stretch", "transmission"}},
     {"off", render::Method::Off, {}},
+    {"screen", render::Method::Screen, {"K"}},
+    {"auto", render::Method::Auto, {}},  // per object, error budget 2 % (RenderOptions' default)
 };
 
 const Knob& knob(const std::string& name) {
