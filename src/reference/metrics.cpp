@@ -58,4 +58,18 @@ ImageError compare_images(const scene::ImageRgba32f& a, const scene::ImageRgba32
     return out;
 }
 
+std::vector<bool> covered_interior(const scene::ImageRgba32f& da, const scene::ImageRgba32f& db) {
+    if (da.width != db.width || da.height != db.height) throw std::runtime_error("covered_interior: images differ in size");
+    const int w = da.width, h = da.height;
+    auto covered = [&](int x, int y) {
+        const size_t i = 4 * (size_t(y) * w + x);
+        return x >= 0 && y >= 0 && x < w && y < h && da.rgba[i] < 1.0f && db.rgba[i] < 1.0f;
+    };
+    std::vector<bool> mask(size_t(w) * h, false);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            mask[size_t(y) * w + x] = covered(x, y) && covered(x - 1, y) && covered(x + 1, y) && covered(x, y - 1) && covered(x, y + 1);
+    return mask;
+}
+
 }  // namespace reference

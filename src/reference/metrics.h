@@ -29,4 +29,8 @@ std::array<std::vector<double>, 3> pixel_relative_errors(const scene::ImageRgba3
 
 ImageError compare_images(const scene::ImageRgba32f& a, const scene::ImageRgba32f& b, const std::vector<bool>& mask);
 
+// Pixels that both depth images (the renderer's "depth", 1 where nothing was drawn) cover, together
+// with their four neighbours: a frame's surface without its silhouette (method auto's measurements).
+std::vector<bool> covered_interior(const scene::ImageRgba32f& depth_a, const scene::ImageRgba32f& depth_b);
+
 }  // namespace reference

@@ -252,20 +252,26 @@ void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBo
         lv.increment_mm2 = term.variance_mm2 - prev_var;
         lv.weight = term.weights;
         const int level = int(op.levels.size());
-        // One pixel apart at the object's distance, paired into bilinear fetches (the shader
-        // interpolates linearly between the two pixels either side of a tap, so a pair is exact
-        // there, Rakos 2010); whole pixels further apart only where 3 sigma needs more than
-        // 2 kMaxHalfTaps taps a side (31 fetches). Sparser taps would alias a sharp input: each
-        // pixel would see its own sub-grid of the step (a +-1 % ripple of period 2 px, measured).
-        const double spacing =
-            op.pixel_mm * std::max(1.0, std::ceil(kScreenKernelHalfWidthSigmas * std::sqrt(lv.increment_mm2) /
-                                                  (2 * kMaxHalfTaps * op.pixel_mm) - 1e-9));
-        if (level == 0 && spacing > op.pixel_mm)
-            op.notes.push_back(gname + ": taps " + fmt(spacing / op.pixel_mm) + " pixels apart (the kernel is " +
-                               fmt(2 * kScreenKernelHalfWidthSigmas * std::sqrt(lv.increment_mm2) / op.pixel_mm) +
+        // Level 0 blurs the raw irradiance: its taps are one pixel apart at the object's distance,
+        // paired into bilinear fetches (the shader interpolates linearly between the two pixels
+        // either side of a tap, so a pair is exact there, Rakos 2010). Sparser taps would alias its
+        // sharp steps: each pixel would see its own sub-grid of an edge (a +-1 % ripple of period
+        // 2 px, measured with 2-pixel taps). Level k > 0 blurs an image already blurred by
+        // sigma_{k-1}, so taps m whole pixels apart, m h <= sigma_{k-1}, alias it by at most
+        // exp(-2 pi^2 sigma^2 / (m h)^2) < 3e-9; they are not paired (pairs m pixels apart would
+        // not be exact). Either way at most 2 kMaxHalfTaps taps a side (31 fetches).
+        const double reach_px = kScreenKernelHalfWidthSigmas * std::sqrt(lv.increment_mm2) / op.pixel_mm;
+        const double m_smooth = std::floor(std::sqrt(prev_var) / op.pixel_mm + 1e-9);
+        const bool paired = m_smooth < 2;
+        const double m = paired ? std::max(1.0, std::ceil(reach_px / (2 * kMaxHalfTaps) - 1e-9))
+                                : std::max(m_smooth, std::ceil(reach_px / kMaxHalfTaps - 1e-9));
+        const double spacing = op.pixel_mm * m;
+        if (level == 0 && m > 1)
+            op.notes.push_back(gname + ": taps " + fmt(m) + " pixels apart (the kernel is " + fmt(2 * reach_px) +
                                " pixels wide): the unblurred irradiance is sampled sparsely and may alias");
-        const auto texel_taps = make_blur_taps(lv.increment_mm2, spacing, 2 * kMaxHalfTaps, kScreenKernelHalfWidthSigmas);
-        const auto taps = pair_for_bilinear(texel_taps);
+        const auto texel_taps =
+            make_blur_taps(lv.increment_mm2, spacing, paired ? 2 * kMaxHalfTaps : kMaxHalfTaps, kScreenKernelHalfWidthSigmas);
+        const auto taps = paired ? pair_for_bilinear(texel_taps) : texel_taps;
         const double reach = kScreenKernelHalfWidthSigmas * sigma;
         for (PassKind kind : {PassKind::ScreenBlurX, PassKind::ScreenBlurY}) {
             const bool x = kind == PassKind::ScreenBlurX;
@@ -281,7 +287,7 @@ void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBo
             b.writes = {x ? std::string(kScreenTemp) : screen_level_name(level)};
             b.taps = taps;
             b.why = gname + ": adds " + fmt(lv.increment_mm2) + " mm^2, " + std::to_string(texel_taps.size()) + " taps " +
-                    fmt(spacing) + " mm apart in " + std::to_string(taps.size()) + " bilinear fetches, over the object's " + std::to_string(rect[2]) + "x" +
+                    fmt(spacing) + " mm apart" + (paired ? " in " + std::to_string(taps.size()) + " bilinear fetches" : std::string()) + ", over the object's " + std::to_string(rect[2]) + "x" +
                     std::to_string(rect[3]) + " pixels; taps deeper or shallower than " + fmt(reach) +
                     " mm (3 sigma) from the centre or of another object are left out";
             lv.taps += int(taps.size());
@@ -487,6 +493,17 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
     // camera pass whose images it blurs, or local diffuse).
     const SceneBounds bounds = scene_bounds(stats);
     std::vector<PlannedPass> screen_passes;
+    // Method auto: what screen and texture space would cost each object this frame, from plans of
+    // the frame made with each (fetches of the object's own passes, pass_fetches).
+    std::vector<std::array<double, 2>> auto_cost(scene.objects.size(), {0.0, 0.0});
+    if (options.method == Method::Auto) {
+        for (int k = 0; k < 2; ++k) {
+            RenderOptions forced = options;
+            forced.method = k == 0 ? Method::Screen : Method::TextureSpace;
+            for (const auto& p : make_frame_plan(scene, stats, forced, state).passes)
+                if (p.object >= 0) auto_cost[p.object][k] += pass_fetches(p);
+        }
+    }
     for (int oi = 0; oi < int(scene.objects.size()); ++oi) {
         const Object& obj = scene.objects[oi];
         const ObjectStats& st = stats[oi];
@@ -499,7 +516,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                               : options.method == Method::Screen ? ObjectMethod::ScreenSpace
                                                                  : ObjectMethod::TextureSpace;
         if (profile && options.method == Method::Auto) {
-            const LodChoice lod = choose_lod(scene, st, options, oi);
+            const LodChoice lod = choose_lod(scene, st, options, oi, auto_cost[oi][0], auto_cost[oi][1]);
             chosen = lod.method;
             op.predicted_error = lod.predicted_error;
             op.predicted_cost = lod.predicted_cost;
@@ -925,7 +942,7 @@ std::string FramePlan::explain() const {
         if (op.predicted_error >= 0)
             s << "; auto chose " << object_method_name(op.method) << ": predicted error " << fmt(100 * op.predicted_error)
               << " % (budget " << fmt(100 * options.error_budget) << " %), predicted cost " << fmt(op.predicted_cost)
-              << " fetches";
+              << " ms";
         s << "\n";
         for (const auto& n : op.notes) s << "    note: " << n << "\n";
     }
@@ -940,7 +957,7 @@ nlohmann::json FramePlan::to_json() const {
     for (const auto& p : passes)
         j["passes"].push_back({{"name", p.name}, {"kind", pass_kind_name(p.kind)}, {"width", p.width},
                                {"height", p.height}, {"reads", p.reads}, {"writes", p.writes}, {"why", p.why},
-                               {"taps", p.taps.size()}});
+                               {"taps", p.taps.size()}, {"rect", p.rect}, {"fetches", pass_fetches(p)}});
     j["objects"] = nlohmann::json::array();
     for (const auto& op : objects)
         j["objects"].push_back({{"object", op.object}, {"texture_space", op.texture_space},

@@ -124,7 +124,7 @@ struct ObjectPlan {
     std::array<uint32_t, 4> screen_rect{0, 0, 0, 0};
     // Method auto: the choice, its predicted error and cost, and why (see src/render/lod.h).
     double predicted_error = -1;    // < 0: not predicted (method not auto)
-    double predicted_cost = 0;      // fetches per frame
+    double predicted_cost = 0;      // GPU ms per frame (src/render/lod.h)
     std::string lod_why;
     uint32_t irradiance_size = 0;
     uint32_t stretch_size = 0;

@@ -22,12 +22,39 @@ std::string num(double v) {
     return s.str();
 }
 
+// GPU time per fetch of each method's passes (pass_fetches), fitted as sum(ms) / sum(fetches) over
+// the default bust at 1280x720, 640x360 and 320x180 (skin-capture --method texture|screen --bench 4
+// --json --explain --no-specular, lavapipe on this 2-core machine, one run): texture space 12.6 /
+// 17.7 / 24.5 ns per fetch (its irradiance pass shades per texel, counted as one fetch), screen
+// space 5.6 / 5.7 / 6.4 ns. A device-specific model: on a discrete GPU the ratio differs.
+constexpr double kTextureMsPerFetch = 13.5e-6, kScreenMsPerFetch = 5.6e-6;
+
 }  // namespace
 
-// Measured by sss-bench (README "Method auto: the table"): LOD_TABLE_CITATION
+// Measured by tools/lod-table (build/bin/lod-table --size 320x180, lavapipe, one run): the
+// default scene's bust (skin1, sigma_w 2.88 mm) with the camera moved along its line of sight, so
+// the pixel footprint is the variable; each cheaper method's frame against texture space's at the
+// plan's size, relative RMS of the diffuse radiance (sss-bench's measure, worst channel, silhouette
+// left out). That is the jump a switch shows, which the continuity test checks
+// (LodSwitchDoesNotPopBeyondTheBudget). sss-bench's errors against the brute-force reference
+// (README "Method auto") do not predict it: both methods are 6-8 % from the reference, and the
+// excess sqrt(e_screen^2 - e_texture^2) was 1.5 % where the frames differ by 5.4 % (their errors
+// are not independent). Beyond ~2 pixels per sigma_w every Gaussian is sub-pixel and screen space
+// is local diffuse.
 const std::vector<LodSample>& lod_error_table() {
     static const std::vector<LodSample> table = {
-        {0.1, 1.0, 1.0}, {100.0, 0.0, 0.0},  // TEMPORARY until measured
+        {0.0262, 0.1189, 0.0238},  // factor 0.25: pixel 0.075 mm, 56575 pixels
+        {0.1063, 0.1156, 0.0496},  // factor 0.35: pixel 0.306 mm, 51350 pixels
+        {0.2410, 0.0928, 0.0548},  // factor 0.50: pixel 0.695 mm, 31883 pixels
+        {0.3822, 0.0666, 0.0524},  // factor 0.70: pixel 1.101 mm, 19687 pixels
+        {0.5769, 0.0618, 0.0499},  // factor 1.00: pixel 1.662 mm, 10028 pixels
+        {0.8272, 0.0524, 0.0228},  // factor 1.40: pixel 2.383 mm, 4999 pixels
+        {1.1961, 0.0507, 0.0207},  // factor 2.00: pixel 3.446 mm, 2378 pixels
+        {1.6838, 0.0523, 0.0200},  // factor 2.80: pixel 4.852 mm, 1165 pixels
+        {2.4122, 0.0660, 0.0662},  // factor 4.00: pixel 6.951 mm, 550 pixels
+        {3.3815, 0.0530, 0.0531},  // factor 5.60: pixel 9.743 mm, 267 pixels
+        {4.8339, 0.0645, 0.0647},  // factor 8.00: pixel 13.928 mm, 116 pixels
+        {9.6720, 0.0520, 0.0521},  // factor 16.00: pixel 27.869 mm, 21 pixels
     };
     return table;
 }
@@ -46,53 +73,48 @@ double predicted_lod_error(ObjectMethod method, double x) {
     if (method == ObjectMethod::TextureSpace) return 0.0;
     const auto& t = lod_error_table();
     auto value = [&](const LodSample& s) { return method == ObjectMethod::Local ? s.local_error : s.screen_error; };
-    if (!(x > t.front().pixel_over_sigma)) return value(t.front());
+    if (!(x > t.front().pixel_over_sigma)) return value(t.front());  // also NaN
     if (x >= t.back().pixel_over_sigma) return value(t.back());
-    for (size_t i = 1; i < t.size(); ++i)
-        if (x < t[i].pixel_over_sigma) {
-            const double a = std::log(t[i - 1].pixel_over_sigma), b = std::log(t[i].pixel_over_sigma);
-            const double f = (std::log(x) - a) / (b - a);
-            return value(t[i - 1]) + f * (value(t[i]) - value(t[i - 1]));
-        }
+    for (size_t i = 1; i < t.size(); ++i) {
+        if (x == t[i].pixel_over_sigma) return value(t[i]);
+        if (x < t[i].pixel_over_sigma) return std::max(value(t[i - 1]), value(t[i]));
+    }
     return value(t.back());
 }
 
-LodChoice choose_lod(const Scene& scene, const ObjectStats& st, const RenderOptions& options, int oi) {
+double pass_fetches(const PlannedPass& p) {
+    switch (p.kind) {
+        case PassKind::Stretch:        // made once for static meshes (deforming: every frame, one
+        case PassKind::StretchDilate:  // fetch per texel, small beside the chain)
+        case PassKind::Surface:
+        case PassKind::Shadow:
+        case PassKind::Exitance:
+        case PassKind::Final:
+        case PassKind::Tonemap:
+        case PassKind::FloorCopy: return 0.0;
+        case PassKind::ScreenBlurX:
+        case PassKind::ScreenBlurY: return double(p.rect[2]) * p.rect[3] * 2.0 * double(std::max<size_t>(p.taps.size(), 1));
+        case PassKind::ScreenComposite: return double(p.rect[2]) * p.rect[3] * double(p.reads.size());
+        default: return double(p.width) * p.height * double(std::max<size_t>(p.taps.size(), 1));
+    }
+}
+
+LodChoice choose_lod(const Scene& scene, const ObjectStats& st, const RenderOptions& options, int oi, double screen_cost,
+                     double texture_cost) {
     const Object& obj = scene.objects[oi];
     const auto& profile = *obj.material.profile;
     const double r_px = screen_radius_px(scene.camera, options, st.center, st.radius);
     const double radius_mm = st.radius / obj.world_units_per_mm;
     const double pixel_mm = r_px > 0 ? radius_mm / r_px : 1e30;
     const double x = pixel_mm / std::max(profile_sigma_mm(profile), 1e-9);
-    // Costs (fetches): the chains the plan would make, Gaussians at least a pixel (texel) wide.
-    const double pixels = std::min(std::numbers::pi * r_px * r_px, double(options.width) * options.height);
-    const uint32_t N = options.irradiance_size ? options.irradiance_size
-                                               : footprint_irradiance_size(footprint_irradiance_texels(st, r_px, radius_mm));
-    const double texel_mm = std::sqrt(st.mm_per_uv_u * st.mm_per_uv_v) / N;
-    double screen_taps = 0, texture_taps = 0, screen_levels = 0, prev_s = 0, prev_t = 0;
-    for (const auto& g : profile.gaussians) {
-        const double sigma = std::sqrt(g.variance_mm2);
-        if (sigma >= pixel_mm) {
-            const double inc = std::sqrt(g.variance_mm2 - prev_s);
-            const double spacing = pixel_mm * std::max(1.0, std::ceil(2.5 * inc / (30 * pixel_mm)));
-            screen_taps += 2 * (2 * std::ceil(2.5 * inc / spacing) + 1);
-            screen_levels += 1;
-            prev_s = g.variance_mm2;
-        }
-        if (sigma >= texel_mm) {
-            const double inc = std::sqrt(g.variance_mm2 - prev_t);
-            texture_taps += 2 * (std::ceil(2.5 * inc / texel_mm) + 1);  // 2n + 1 taps paired into ~n + 1 fetches
-            prev_t = g.variance_mm2;
-        }
-    }
     struct Candidate {
         ObjectMethod method;
         double error, cost;
     };
     const Candidate candidates[] = {
         {ObjectMethod::Local, predicted_lod_error(ObjectMethod::Local, x), 0.0},
-        {ObjectMethod::ScreenSpace, predicted_lod_error(ObjectMethod::ScreenSpace, x), pixels * (screen_taps + screen_levels + 2)},
-        {ObjectMethod::TextureSpace, 0.0, double(N) * N * (1 + texture_taps)},
+        {ObjectMethod::ScreenSpace, predicted_lod_error(ObjectMethod::ScreenSpace, x), screen_cost * kScreenMsPerFetch},
+        {ObjectMethod::TextureSpace, 0.0, texture_cost * kTextureMsPerFetch},
     };
     // The cheapest under the budget; texture space (error 0 by definition) always qualifies.
     const Candidate* best = nullptr;
@@ -103,7 +125,7 @@ LodChoice choose_lod(const Scene& scene, const ObjectStats& st, const RenderOpti
     why << "pixel " << num(pixel_mm) << " mm = " << num(x) << " x the profile's width (" << num(profile_sigma_mm(profile))
         << " mm); predicted error / cost: ";
     for (const auto& c : candidates)
-        why << object_method_name(c.method) << " " << pct(c.error) << " / " << num(c.cost) << " fetches"
+        why << object_method_name(c.method) << " " << pct(c.error) << " / " << num(c.cost) << " ms"
             << (&c == &candidates[2] ? "" : ", ");
     why << " -> " << object_method_name(best->method) << ", the cheapest within the " << pct(options.error_budget)
         << " budget";

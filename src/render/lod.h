@@ -11,8 +11,8 @@ namespace render {
 
 // One row of the measured error table (lod.cpp cites how it was measured): at a pixel footprint
 // of `pixel_over_sigma` (the object's mm per pixel over its profile's reflectance-weighted RMS
-// Gaussian width, see profile_sigma_mm), the relative RMS error of the diffuse radiance that
-// local diffuse and screen space add to texture space's.
+// Gaussian width, see profile_sigma_mm), the relative RMS difference of local diffuse's and
+// screen space's diffuse radiance from texture space's.
 struct LodSample {
     double pixel_over_sigma;
     double local_error, screen_error;
@@ -22,23 +22,29 @@ const std::vector<LodSample>& lod_error_table();
 // sqrt(max_c sum_k w_kc v_k / sum_k w_kc): the profile's width in mm (the widest channel).
 double profile_sigma_mm(const sss::DiffusionProfile& profile);
 
-// Predicted added error of a method at a footprint: the table's rows interpolated linearly in
-// log(pixel_over_sigma), held constant beyond its ends; 0 for texture space (the reference the
+// Predicted error of a method at a footprint: the larger of the two measured rows around it (so
+// no footprint between two rows is taken for better than either; a switch never happens where a
+// measured row exceeds the budget), the end rows beyond the table; 0 for texture space (what the
 // others are measured against).
 double predicted_lod_error(ObjectMethod method, double pixel_over_sigma);
 
 struct LodChoice {
     ObjectMethod method = ObjectMethod::TextureSpace;
     double predicted_error = 0;  // relative RMS, of the chosen method
-    double predicted_cost = 0;   // texel and pixel fetches per frame, of the chosen method
+    double predicted_cost = 0;   // GPU ms per frame of the chosen method's passes (lod.cpp's fitted ms per fetch)
     std::string why;             // every candidate's predicted error and cost
 };
 
-// Fetches per frame each method would cost for the object: local diffuse 0 (its shading is the
-// camera pass, which every method pays); screen space: the pixels it covers (pi r_px^2, at most
-// its rectangle) times the 1-D taps of its planned chain plus the composite's level reads;
-// texture space: the irradiance texels at the plan's size times (1 + the paired 1-D taps of its
-// chain at full resolution), an upper bound (levels may run at reduced size).
-LodChoice choose_lod(const Scene& scene, const ObjectStats& stats, const RenderOptions& options, int object);
+// Texel and pixel fetches a planned pass costs per frame: its output pixels (the scissor rectangle
+// for screen-space passes) times its taps (a screen-space tap reads depth and the image: two), at
+// least one per pixel. Passes every method pays (shadow maps, the camera pass, the tone map) and
+// those made once for a static mesh (stretch, surface bake) count 0.
+double pass_fetches(const PlannedPass& pass);
+
+// The cheapest candidate whose predicted error is within options.error_budget; texture space
+// (error 0 by definition) always qualifies. Costs: the fetches of the object's passes in a plan
+// of the whole frame made with that method (make_frame_plan plans all three when the method is auto).
+LodChoice choose_lod(const Scene& scene, const ObjectStats& stats, const RenderOptions& options, int object,
+                     double screen_cost, double texture_cost);
 
 }  // namespace render
