@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -61,6 +62,9 @@ struct RenderOptions {
     double error_budget = 0.02;
 };
 
+// A pass kind: what a planned pass draws. Adding one: the kind and its name here, its plan entry
+// in make_frame_plan (with its images declared, ResourceDesc) and its recorder in renderer.cpp
+// (PassRecording, listed in its table); images, layouts and barriers follow from the declarations.
 enum class PassKind {
     Shadow, Stretch, StretchDilate,
     Transmission,     // light through thin parts (issue 10), before the irradiance pass
@@ -73,19 +77,74 @@ enum class PassKind {
     // adds the object's diffuse radiance to the HDR image.
     ScreenBlurX, ScreenBlurY, ScreenComposite
 };
-const char* pass_kind_name(PassKind kind);
+inline const char* pass_kind_name(PassKind kind) {
+    switch (kind) {
+        case PassKind::Shadow: return "shadow";
+        case PassKind::Stretch: return "stretch";
+        case PassKind::StretchDilate: return "stretch-dilate";
+        case PassKind::Transmission: return "transmission";
+        case PassKind::Surface: return "surface";
+        case PassKind::Irradiance: return "irradiance";
+        case PassKind::IrradianceAtlas: return "irradiance-atlas";
+        case PassKind::BlurU: return "blur-u";
+        case PassKind::BlurV: return "blur-v";
+        case PassKind::Exitance: return "exitance";
+        case PassKind::Final: return "final";
+        case PassKind::Tonemap: return "tonemap";
+        case PassKind::FloorCopy: return "floor-copy";
+        case PassKind::ScreenBlurX: return "screen-blur-x";
+        case PassKind::ScreenBlurY: return "screen-blur-y";
+        case PassKind::ScreenComposite: return "screen-composite";
+    }
+    return "?";
+}
 
 // Powers of two from a real size in texels: the nearest in log2, and the smallest >= x. 1 for
 // x <= 1 or NaN, 2^31 for x >= 2^31 (the plan clamps them to its own ranges afterwards).
 uint32_t round_pow2(double x);
 uint32_t ceil_pow2(double x);
 
+// Formats of the images the plan declares; the renderer maps each to one VkFormat (vk_format).
+enum class ImageFormat {
+    Rgba16f,   // linear colour: irradiance, blur levels, stretch, HDR
+    Rgba32f,   // the baked surface: positions and directions (matches 32-bit interpolants)
+    Rgba8,     // the tone-mapped frame (sRGB-encoded by the shader)
+    Depth32f,  // depth: shadow maps, the camera's depth, the bake's coverage mask
+};
+const char* image_format_name(ImageFormat format);
+
+// How a pass uses an image. The renderer derives from it the image's usage flags, its layout
+// during the pass and the barrier before it; a recorder binds what its pass declares.
+//   Sampled          read in a shader through a sampler (texture, texelFetch)
+//   ColorAttachment  written as a colour target (cleared first, or loaded by a pass that adds to
+//                    what is there: the screen-space passes, within their object's rectangle)
+//   DepthAttachment  written: depth target, cleared to 1; read: depth test only (loaded, not written)
+//   Storage          image load/store (none of today's passes)
+//   Transfer         copy source (read) or destination (write)
+enum class Access { Sampled, ColorAttachment, DepthAttachment, Storage, Transfer };
+const char* access_name(Access access);
+
+// One image a pass reads or writes, described fully: the renderer creates images and orders
+// their uses from these alone (no table of formats by name).
+struct ResourceDesc {
+    std::string name;               // unique in the frame, e.g. "level[bust][2]" (names below)
+    ImageFormat format = ImageFormat::Rgba16f;
+    uint32_t width = 0, height = 0;
+    Access access = Access::Sampled;
+    // Kept across frames: a later plan may read it without writing it (shadow maps, stretch maps
+    // and baked surfaces of static meshes). Any other image is written earlier in every frame
+    // that reads it.
+    bool kept = false;
+};
+
 struct PlannedPass {
     PassKind kind;
     std::string name;               // unique in the frame, e.g. "blur-u[bust][2]"
     int object = -1, light = -1, level = -1;
     uint32_t width = 0, height = 0;
-    std::vector<std::string> reads, writes;  // resource names
+    // What the pass reads and writes, in the order its recorder binds them (see renderer.cpp).
+    std::vector<ResourceDesc> reads, writes;
+    const ResourceDesc* find_read(const std::string& resource) const;  // nullptr: not read
     std::string why;
     std::vector<BlurTap> taps;      // blur passes
     // Blur passes: the output is scaled by (s_u / s_u_typ)^e[0] (s_v / s_v_typ)^e[1], s the stretch
@@ -166,11 +225,14 @@ struct FramePlan {
 };
 
 // Inputs that change between frames without changing the scene.
+struct ThinPartsMemo;
+
 struct PlanState {
     std::vector<bool> stretch_ready;   // per object: a stretch map from an earlier frame is valid
     std::vector<uint32_t> surface_size; // per object: side of the surface atlas baked in an earlier frame (0: none)
     std::vector<bool> shadow_ready;    // per light: its shadow map from an earlier frame is still valid
                                        // (the light and every shadow caster unchanged since)
+    ThinPartsMemo* thin_parts = nullptr;  // optional: answers of the transmission rule kept between frames
 };
 
 // Error of the unblurred Gaussians at a straight, hard shadow edge, per channel, as a fraction of
@@ -199,6 +261,9 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                           const PlanState& state);
 
 // Resource names, shared by the plan and the renderer.
+std::string hdr_name();            // the camera pass' linear HDR target
+std::string ldr_name();            // the tone-mapped frame (PNG, swapchain)
+std::string camera_depth_name();   // the camera pass' depth buffer
 std::string shadow_map_name(int slot);
 std::string stretch_name(const Object& o);
 std::string irradiance_name(const Object& o);
@@ -222,14 +287,28 @@ std::string screen_level_name(int level);
 std::array<uint32_t, 4> screen_rect(const Camera& cam, const SceneBounds& bounds, const glm::mat4& model, glm::vec3 lo,
                                     glm::vec3 hi, uint32_t width, uint32_t height);
 
-// Exitance that light `light` adds by transmission through the object's thin parts the camera
-// sees, per channel, as a share of what the camera-facing surface would reflect lit at normal
-// incidence by the same light (the plan's transmission rule, see make_frame_plan):
-//   sum_v A_v cos_b,v T_c(t_v) / sum_v A_v R_c
-// over vertices v facing the camera; the numerator only over thin ones (t_v < the table's reach)
-// whose far face is reached by the light (cos_b = -N.L > 0, the ray from the entry point P - t N
-// towards the light leaves the mesh) and which the camera sees (the ray towards the eye leaves it).
-sss::Rgb transmission_share(const Scene& scene, const ObjectStats& stats, int object, int light);
+// What light `light` sends through the object's thin parts towards the camera (the plan's
+// transmission rule, see make_frame_plan). Over vertices v facing the camera, a vertex is a lit
+// thin part when it is thinner than the table's reach (t_v < reach), the light reaches its far
+// face (cos_b = -N.L > 0 and the ray from the entry point P - t N towards the light leaves the
+// mesh) and the camera sees it (the ray towards the eye leaves the mesh).
+struct ThinPartsLit {
+    sss::Rgb share{0, 0, 0};  // their transmission as a share of what the camera-facing surface
+                              // reflects lit at normal incidence: sum_lit A_v cos_b T_c(t_v) / sum_v A_v R_c
+    double area_mm2 = 0;      // area of those where cos_b T_c(t_v) >= cutoff R_c in some channel (--explain)
+};
+ThinPartsLit thin_parts_lit(const Scene& scene, const ObjectStats& stats, int object, int light);
+
+// The rule above casts two rays per vertex. The renderer keeps its answers per (object, light)
+// while the camera and the light stay where they were (the mesh is fixed for the renderer's life).
+struct ThinPartsMemo {
+    struct Entry {
+        std::vector<double> key;  // camera and light placement the value was computed for
+        ThinPartsLit value;
+    };
+    std::map<std::pair<int, int>, Entry> entries;
+    int computed = 0;  // how many times the rays were cast (tests)
+};
 
 // The baked surface atlas of a static mesh (PassKind::Surface): kSurfaceAttachments float
 // images, object space, one texel per irradiance texel:
