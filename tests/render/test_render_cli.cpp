@@ -142,6 +142,8 @@ TEST(Capture, DefaultSceneRendersWithoutValidationMessagesAndPrintsTimings) {
 TEST_F(CaptureBadInput, ArgumentErrorsAreOneLineExitOne) {
     expect_error("--bogus", "--bogus");
     expect_error("--method foo", "--method");
+    expect_error("--method auto --error-budget 0", "--error-budget");
+    expect_error("--method auto --error-budget nan", "--error-budget");
     expect_error("--scene", "--scene");  // missing value
     expect_error("--bench -1", "--bench");
     expect_error("--bench abc", "--bench");

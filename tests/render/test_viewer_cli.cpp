@@ -58,36 +58,40 @@ int line_count(const std::string& s) {
 
 }  // namespace
 
-// Acceptance: within 2/255 per channel on >= 99.9 % of pixels of skin-capture's image.
+// Acceptance: within 2/255 per channel on >= 99.9 % of pixels of skin-capture's image, with
+// texture-space and with screen-space diffusion (issue 9: the viewer's method menu has it).
 TEST(Viewer, ScreenshotMatchesCapture) {
     REQUIRE_XVFB();
-    const fs::path a = out_dir() / "view-320x240.png", b = out_dir() / "capture-320x240.png";
-    fs::remove(a), fs::remove(b);
-    const auto v = run_xvfb(kView + " --validation --size 320x240 --frames 5 --screenshot " + quoted(a));
-    ASSERT_EQ(v.exit_code, 0) << v.output;
-    EXPECT_FALSE(mentions_validation(v.output)) << v.output;
-    const auto c = skin_test::run_command(kCapture + " --validation --size 320x240 --out " + quoted(b));
-    ASSERT_EQ(c.exit_code, 0) << c.output;
+    for (const std::string method : {"texture", "screen"}) {
+        SCOPED_TRACE("method " + method);
+        const fs::path a = out_dir() / ("view-320x240-" + method + ".png"), b = out_dir() / ("capture-320x240-" + method + ".png");
+        fs::remove(a), fs::remove(b);
+        const auto v = run_xvfb(kView + " --validation --size 320x240 --frames 5 --method " + method + " --screenshot " + quoted(a));
+        ASSERT_EQ(v.exit_code, 0) << v.output;
+        EXPECT_FALSE(mentions_validation(v.output)) << v.output;
+        const auto c = skin_test::run_command(kCapture + " --validation --size 320x240 --method " + method + " --out " + quoted(b));
+        ASSERT_EQ(c.exit_code, 0) << c.output;
 
-    const auto got = scene::read_png(a), want = scene::read_png(b);
-    ASSERT_EQ(got.width, 320);
-    ASSERT_EQ(got.height, 240);
-    ASSERT_EQ(want.width, got.width);
-    ASSERT_EQ(want.height, got.height);
-    size_t within = 0, worst = 0;
-    const size_t n = size_t(got.width) * got.height;
-    for (size_t p = 0; p < n; ++p) {
-        int d = 0;
-        for (int ch = 0; ch < 4; ++ch) d = std::max(d, std::abs(int(got.rgba[4 * p + ch]) - int(want.rgba[4 * p + ch])));
-        worst = std::max(worst, size_t(d));
-        if (d <= 2) ++within;
+        const auto got = scene::read_png(a), want = scene::read_png(b);
+        ASSERT_EQ(got.width, 320);
+        ASSERT_EQ(got.height, 240);
+        ASSERT_EQ(want.width, got.width);
+        ASSERT_EQ(want.height, got.height);
+        size_t within = 0, worst = 0;
+        const size_t n = size_t(got.width) * got.height;
+        for (size_t p = 0; p < n; ++p) {
+            int d = 0;
+            for (int ch = 0; ch < 4; ++ch) d = std::max(d, std::abs(int(got.rgba[4 * p + ch]) - int(want.rgba[4 * p + ch])));
+            worst = std::max(worst, size_t(d));
+            if (d <= 2) ++within;
+        }
+        const double fraction = double(within) / double(n);
+        std::printf("viewer vs capture (%s): max channel difference %zu/255, %.4f %% of pixels within 2/255\n", method.c_str(),
+                    worst, 100.0 * fraction);
+        RecordProperty("max_channel_diff_" + method, int(worst));
+        RecordProperty("fraction_within_2_" + method, std::to_string(fraction));
+        EXPECT_GE(fraction, 0.999) << "worst difference " << worst << "/255; images in " << out_dir();
     }
-    const double fraction = double(within) / double(n);
-    std::printf("viewer vs capture: max channel difference %zu/255, %.4f %% of pixels within 2/255\n", worst,
-                100.0 * fraction);
-    RecordProperty("max_channel_diff", int(worst));
-    RecordProperty("fraction_within_2", std::to_string(fraction));
-    EXPECT_GE(fraction, 0.999) << "worst difference " << worst << "/255; images in " << out_dir();
 }
 
 // Acceptance: a resize mid-run (larger, then smaller) keeps rendering with zero validation
