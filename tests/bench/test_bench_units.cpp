@@ -103,14 +103,20 @@ TEST(BenchSweep, SettingCounts) {
     bench::SweepScope s;
     s.max_gaussians = 6;
     const auto full = bench::gpu_settings(s, {});
-    EXPECT_EQ(full.size(), 41u);
+    // texture 40, off 1, screen K = 6..1 (issue 9), auto 1.
+    EXPECT_EQ(full.size(), 48u);
     EXPECT_EQ(full.front().label, "K=6 irr=plan budget=0.5% stretch=on transmission=auto");
     EXPECT_EQ(full.front().config.gaussians, 6);
     EXPECT_FALSE(full.front().config.options.specular);
-    EXPECT_EQ(full.back().method, "off");
+    EXPECT_EQ(full[40].method, "off");
+    EXPECT_EQ(full[41].method, "screen");
+    EXPECT_EQ(full[41].config.options.method, render::Method::Screen);
+    EXPECT_EQ(full.back().method, "auto");
+    EXPECT_EQ(full.back().config.options.method, render::Method::Auto);
     s.quick = true;
-    EXPECT_EQ(bench::gpu_settings(s, {}).size(), 8u);
+    EXPECT_EQ(bench::gpu_settings(s, {}).size(), 11u);  // texture 7, off, screen K in {6, 1}, auto
     EXPECT_EQ(bench::gpu_settings(s, {"off"}).size(), 1u);
+    EXPECT_EQ(bench::gpu_settings(s, {"screen"}).size(), 2u);
     int budget = 0, stretch_off = 0, transmission_off = 0;
     for (const auto& g : full) {
         budget += g.config.options.level_error_budget == 0.001;
