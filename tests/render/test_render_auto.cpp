@@ -92,7 +92,7 @@ TEST(LodTable, PredictionFollowsTheMeasuredRows) {
 // 119 ms against 62 ms; screen space differs from it by 5.5 %), texture space at the default
 // distance (a 128^2 atlas, 2.9 ms against 28 ms) and local diffuse beyond (5.2 % from texture
 // space). At the default 2 % budget neither cheaper method qualifies on the bust (screen space is
-// 2.0-5.5 % from texture space at every footprint measured, local diffuse 5-12 %, lod.cpp): all
+// 2.1-5.5 % from texture space at every footprint measured, local diffuse 5-12 %, lod.cpp): all
 // three distances get texture space.
 TEST(LodChoice, BustAtThreeDistancesGetsThreeMethods) {
     using M = render::ObjectMethod;
