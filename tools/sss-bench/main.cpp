@@ -779,7 +779,7 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--scenes", a.scene_filter, "only these scenes (names: slab-edge, sphere, bust, head, or a file's stem)")
         ->delimiter(',');
-    app.add_option("--methods", a.method_filter, "only these methods: texture, off, hierarchical, photon, dipole, multipole")
+    app.add_option("--methods", a.method_filter, "only these methods: texture, screen, auto, off, hierarchical, photon, dipole, multipole")
         ->delimiter(',');
     app.add_option("--epsilons", a.epsilons, "hierarchical tolerances (default 0.02,0.05,0.1,0.3; quick 0.05)")->delimiter(',');
     app.add_option("--photons", a.photons, "photons per light for the photon reference (default: the library's)");
