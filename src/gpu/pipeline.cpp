@@ -79,8 +79,9 @@ void write_image(const Context& ctx, VkDescriptorSet set, uint32_t binding, uint
     vkUpdateDescriptorSets(ctx.device(), 1, &w, 0, nullptr);
 }
 
-void write_uniform_buffer(const Context& ctx, VkDescriptorSet set, uint32_t binding, VkBuffer buffer, VkDeviceSize size) {
-    VkDescriptorBufferInfo info{buffer, 0, size};
+void write_uniform_buffer(const Context& ctx, VkDescriptorSet set, uint32_t binding, VkBuffer buffer, VkDeviceSize size,
+                          VkDeviceSize offset) {
+    VkDescriptorBufferInfo info{buffer, offset, size};
     VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     w.dstSet = set;
     w.dstBinding = binding;

@@ -30,7 +30,8 @@ VkDescriptorSet allocate_descriptor_set(const Context& ctx, VkDescriptorPool poo
 // Writes one combined image sampler (array element `element`) or uniform buffer into a set.
 void write_image(const Context& ctx, VkDescriptorSet set, uint32_t binding, uint32_t element, VkImageView view,
                  VkSampler sampler, VkImageLayout layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
-void write_uniform_buffer(const Context& ctx, VkDescriptorSet set, uint32_t binding, VkBuffer buffer, VkDeviceSize size);
+void write_uniform_buffer(const Context& ctx, VkDescriptorSet set, uint32_t binding, VkBuffer buffer, VkDeviceSize size,
+                          VkDeviceSize offset = 0);
 
 struct SpecializationConstants {
     std::vector<VkSpecializationMapEntry> entries;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 namespace render {
@@ -224,6 +225,37 @@ double edge_error_of(const EdgeModel& m, int c, double texture_weight) {
 // another object or whose depth differs from the centre's by more than the level's reach
 // (3 sigma_k, beyond which its kernel carries 0.3 % of its light), renormalising by the
 // weights kept (the images carry (E a, a), a the coverage, as the texture-space atlas does).
+std::string gaussian_name(const sss::DiffusionProfile& profile, int g) {
+    return "gaussian " + std::to_string(g) + " (v = " + fmt(profile.gaussians[g].variance_mm2) + " mm^2)";
+}
+
+// Gaussian g of a profile as a level of the chain (texture or screen space), or nothing: a
+// Gaussian narrower than the chain's cell (`cell`, a texel or a pixel, `cell_mm` wide) joins the
+// unblurred term, one of zero weight is dropped; either is listed as left out (`pass` + tag).
+std::optional<PlannedLevel> chain_level(FramePlan& plan, ObjectPlan& op, const sss::DiffusionProfile& profile, int g,
+                                        double prev_var, double cell_mm, const std::string& cell, const std::string& pass) {
+    const auto& term = profile.gaussians[g];
+    const double sigma = std::sqrt(term.variance_mm2);
+    const std::string name = pass + "[g" + std::to_string(g) + "]";
+    const std::string gname = gaussian_name(profile, g);
+    if (sigma < cell_mm) {
+        for (int c = 0; c < 3; ++c) op.unblurred_weight[c] += term.weights[c];
+        plan.left_out.push_back({name, gname + ": sigma " + fmt(sigma) + " mm is narrower than a " + cell + " (" + fmt(cell_mm) +
+                                           " mm); its weight joins the unblurred term"});
+        return std::nullopt;
+    }
+    if (term.weights[0] + term.weights[1] + term.weights[2] <= 0) {
+        plan.left_out.push_back({name, gname + ": zero weight"});
+        return std::nullopt;
+    }
+    PlannedLevel lv;
+    lv.gaussian = g;
+    lv.variance_mm2 = term.variance_mm2;
+    lv.increment_mm2 = term.variance_mm2 - prev_var;
+    lv.weight = term.weights;
+    return lv;
+}
+
 void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBounds& bounds, const RenderOptions& options,
                         int oi, ObjectPlan& op, FramePlan& plan, std::vector<PlannedPass>& passes) {
     const Object& obj = scene.objects[oi];
@@ -248,25 +280,12 @@ void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBo
     }
     double prev_var = 0;
     for (int g = 0; g < int(profile.gaussians.size()); ++g) {
+        std::optional<PlannedLevel> next = chain_level(plan, op, profile, g, prev_var, op.pixel_mm, "pixel", "screen-blur" + tag);
+        if (!next) continue;
+        PlannedLevel& lv = *next;
         const auto& term = profile.gaussians[g];
         const double sigma = std::sqrt(term.variance_mm2);
-        const std::string gname = "gaussian " + std::to_string(g) + " (v = " + fmt(term.variance_mm2) + " mm^2)";
-        if (sigma < op.pixel_mm) {
-            for (int c = 0; c < 3; ++c) op.unblurred_weight[c] += term.weights[c];
-            plan.left_out.push_back({"screen-blur" + tag + "[g" + std::to_string(g) + "]",
-                                     gname + ": sigma " + fmt(sigma) + " mm is narrower than a pixel (" + fmt(op.pixel_mm) +
-                                         " mm); its weight joins the unblurred term"});
-            continue;
-        }
-        if (term.weights[0] + term.weights[1] + term.weights[2] <= 0) {
-            plan.left_out.push_back({"screen-blur" + tag + "[g" + std::to_string(g) + "]", gname + ": zero weight"});
-            continue;
-        }
-        PlannedLevel lv;
-        lv.gaussian = g;
-        lv.variance_mm2 = term.variance_mm2;
-        lv.increment_mm2 = term.variance_mm2 - prev_var;
-        lv.weight = term.weights;
+        const std::string gname = gaussian_name(profile, g);
         const int level = int(op.levels.size());
         // Level 0 blurs the raw irradiance: its taps are one pixel apart at the object's distance,
         // paired into bilinear fetches (the shader interpolates linearly between the two pixels
@@ -665,24 +684,11 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         for (int g = 0; g < int(profile->gaussians.size()); ++g) {
             const auto& term = profile->gaussians[g];
             const double sigma = std::sqrt(term.variance_mm2);
-            const std::string gname = "gaussian " + std::to_string(g) + " (v = " + fmt(term.variance_mm2) + " mm^2)";
-            if (sigma < op.texel_mm) {
-                for (int c = 0; c < 3; ++c) op.unblurred_weight[c] += term.weights[c];
-                unblurred[g] = true;
-                plan.left_out.push_back({"blur" + tag + "[g" + std::to_string(g) + "]",
-                                         gname + ": sigma " + fmt(sigma) + " mm is narrower than a texel (" +
-                                             fmt(op.texel_mm) + " mm); its weight joins the unblurred term"});
-                continue;
-            }
-            if (term.weights[0] + term.weights[1] + term.weights[2] <= 0) {
-                plan.left_out.push_back({"blur" + tag + "[g" + std::to_string(g) + "]", gname + ": zero weight"});
-                continue;
-            }
-            PlannedLevel lv;
-            lv.gaussian = g;
-            lv.variance_mm2 = term.variance_mm2;
-            lv.increment_mm2 = term.variance_mm2 - prev_var;
-            lv.weight = term.weights;
+            const std::string gname = gaussian_name(*profile, g);
+            unblurred[g] = sigma < op.texel_mm;
+            std::optional<PlannedLevel> next = chain_level(plan, op, *profile, g, prev_var, op.texel_mm, "texel", "blur" + tag);
+            if (!next) continue;
+            PlannedLevel& lv = *next;
             // Level resolution from an error budget. A level is looked up bilinearly; for a blurred
             // sharp edge the linear-interpolation error is at most h^2/8 max|f''| = 0.242 h^2/(8 sigma^2)
             // of the level's weight. Keeping that below budget x (channel's total reflectance)
@@ -782,14 +788,14 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         // seam as it crosses the surface. Meshes without seams (or without blurred levels) pay
         // nothing: the blur shader's seam lookup is a specialisation constant.
         if (!op.levels.empty()) {
-            if (st.uv_seam_edges == 0)
+            if (st.uv_seam_edges() == 0)
                 op.notes.push_back("seams: none (every mesh edge joins triangles of one chart): blur taps need no seam map");
             else if (!options.cross_seams)
                 op.notes.push_back("seams: switched off by the options: each of the charts meeting at the mesh's " +
-                                   std::to_string(st.uv_seam_edges) + " seam edges is blurred alone");
+                                   std::to_string(st.uv_seam_edges()) + " seam edges is blurred alone");
             else {
                 op.cross_seams = true;
-                op.notes.push_back("seams: blur taps cross the mesh's " + std::to_string(st.uv_seam_edges) +
+                op.notes.push_back("seams: blur taps cross the mesh's " + std::to_string(st.uv_seam_edges()) +
                                    " UV seam edges into the partner chart (seam map " + std::to_string(kSeamMapSize) + "^2, made once)");
             }
         }

@@ -655,7 +655,7 @@ Renderer::GpuObject& Renderer::seam_map(int object) {
         if (o.material.profile)
             for (const auto& t : o.material.profile->gaussians) widest = std::max(widest, t.variance_mm2);
         const double reach = std::min(0.25, 3.5 * std::sqrt(widest) / std::max(std::min(st.mm_per_uv_u, st.mm_per_uv_v), 1e-9));
-        const scene::SeamMap map = scene::make_seam_map(o.mesh, kSeamMapSize, reach);
+        const scene::SeamMap map = scene::make_seam_map(o.mesh, st.uv_seams, kSeamMapSize, reach);
         g.seams = std::make_unique<gpu::Image>(ctx_, gpu::ImageDesc{"seams[" + o.name + "]", VK_FORMAT_R32G32B32A32_SFLOAT,
                                                                     uint32_t(map.size), uint32_t(map.size),
                                                                     VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT});
@@ -676,14 +676,7 @@ VkDescriptorSet Renderer::post_set(VkImageView source, VkSampler source_sampler,
     gpu::write_image(ctx_, set, 1, 0, stretch ? stretch : P.black->view(), P.linear_clamp);
     gpu::write_image(ctx_, set, 3, 0, seams ? seams : P.black->view(), P.nearest_clamp);  // black: no seam
     gpu::write_image(ctx_, set, 4, 0, seam_distance ? seam_distance : P.black->view(), P.nearest_clamp);
-    VkDescriptorBufferInfo info{P.taps.get(), VkDeviceSize(tap_block) * kTapBlockStride, sizeof(TapBlock)};
-    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    w.dstSet = set;
-    w.dstBinding = 2;
-    w.descriptorCount = 1;
-    w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-    w.pBufferInfo = &info;
-    vkUpdateDescriptorSets(ctx_.device(), 1, &w, 0, nullptr);
+    gpu::write_uniform_buffer(ctx_, set, 2, P.taps.get(), sizeof(TapBlock), VkDeviceSize(tap_block) * kTapBlockStride);
     return set;
 }
 
@@ -1088,14 +1081,7 @@ void Renderer::PassRecording::screen() {
     VkDescriptorSet set = gpu::allocate_descriptor_set(r.ctx_, P.pool, P.screen_set);
     gpu::write_image(r.ctx_, set, 0, 0, read(0).view(), P.nearest_clamp);
     gpu::write_image(r.ctx_, set, 1, 0, read(composite ? 2 : 1).view(), P.nearest_clamp);
-    VkDescriptorBufferInfo info{P.taps.get(), VkDeviceSize(tap_block) * kTapBlockStride, sizeof(TapBlock)};
-    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    w.dstSet = set;
-    w.dstBinding = 2;
-    w.descriptorCount = 1;
-    w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-    w.pBufferInfo = &info;
-    vkUpdateDescriptorSets(r.ctx_.device(), 1, &w, 0, nullptr);
+    gpu::write_uniform_buffer(r.ctx_, set, 2, P.taps.get(), sizeof(TapBlock), VkDeviceSize(tap_block) * kTapBlockStride);
     ++tap_block;
     gpu::write_image(r.ctx_, set, 3, 0, composite ? read(1).view() : P.black->view(), P.nearest_clamp);
     const int levels = composite ? int(pass.reads.size()) - 3 : 0;

@@ -1,5 +1,4 @@
 #include "scene/mesh_stats.h"
-#include "scene/uv_seams.h"
 
 #include <algorithm>
 #include <cmath>
@@ -76,7 +75,7 @@ std::vector<ObjectStats> compute_scene_stats(const Scene& scene) {
         // Thickness (ray casts from every vertex) serves only transmission, which needs the
         // profile's transmittance table: objects without one do not pay for it at start-up.
         if (obj.material.profile && obj.material.profile->transmittance) s.thickness = measure_thickness(obj);
-        if (obj.material.profile) s.uv_seam_edges = int(find_uv_seams(obj.mesh).size() / 2);
+        if (obj.material.profile) s.uv_seams = find_uv_seams(obj.mesh);
         s.center = 0.5f * (lo + hi);
         s.radius = 0.5f * glm::length(hi - lo);
         out.push_back(s);

@@ -9,6 +9,7 @@
 
 #include "scene/mesh_thickness.h"
 #include "scene/scene.h"
+#include "scene/uv_seams.h"
 
 namespace scene {
 
@@ -24,7 +25,8 @@ struct ObjectStats {
     glm::vec3 center{0.0f};                   // world bounding sphere
     float radius = 0.0f;
     MeshThickness thickness;                  // along inward normals, and a ray caster (transmission)
-    int uv_seam_edges = 0;                    // mesh edges cut by the UV atlas (uv_seams.h), objects with a profile
+    std::vector<SeamSide> uv_seams;           // both sides of each UV seam edge (uv_seams.h), objects with a profile
+    int uv_seam_edges() const { return int(uv_seams.size() / 2); }
 };
 std::vector<ObjectStats> compute_scene_stats(const Scene& scene);
 

@@ -76,13 +76,11 @@ std::vector<SeamSide> find_uv_seams(const Mesh& mesh) {
     return sides;
 }
 
-SeamMap make_seam_map(const Mesh& mesh, int size, double reach_uv) {
+SeamMap make_seam_map(const Mesh& mesh, const std::vector<SeamSide>& sides, int size, double reach_uv) {
     SeamMap map;
     map.size = size;
     map.texels.assign(size_t(size) * size, glm::vec4(0.0f));
     map.distance.assign(map.texels.size(), float(reach_uv));
-    const std::vector<SeamSide> sides = find_uv_seams(mesh);
-    map.seam_edges = int(sides.size() / 2);
     for (const SeamSide& s : sides) map.mirrored_edges += s.mirror_mismatch ? 1 : 0;
     map.mirrored_edges /= 2;
     if (sides.empty()) return map;

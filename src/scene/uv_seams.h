@@ -46,14 +46,14 @@ struct SeamMap {
     // Per texel: UV distance from its centre to the nearest seam edge (either side, covered or
     // not), capped at reach_uv: a blur whose taps reach less than this needs no seam lookup.
     std::vector<float> distance;
-    int seam_edges = 0;      // seam edges found (pairs of sides)
     int mapped_texels = 0;   // texels holding a map
     int mirrored_edges = 0;  // seam edges left without a map (one chart mirrored)
 };
 
 // The seam map at size x size texels: texel (x, y) holds UV ((x + 1/2) / size, (y + 1/2) / size).
 // reach_uv bounds how far outside a chart (in UV units) a texel may be and still be mapped.
-SeamMap make_seam_map(const Mesh& mesh, int size, double reach_uv);
+// `sides`: find_uv_seams(mesh) (ObjectStats keeps them).
+SeamMap make_seam_map(const Mesh& mesh, const std::vector<SeamSide>& sides, int size, double reach_uv);
 
 // Where a UV point outside a chart lies on the surface, by the map (identity where none applies).
 glm::dvec2 across_seam(const SeamMap& map, glm::dvec2 uv);

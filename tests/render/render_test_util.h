@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -27,6 +28,14 @@ inline gpu::Context& context() {
     }());
     return ctx;
 }
+
+// The Lee Perry-Smith head scan is read from ../shared, never copied into the repository; a test
+// that needs it starts with SKIP_WITHOUT_HEAD_SCAN().
+inline std::filesystem::path head_scan_glb() {
+    return std::filesystem::path(SKIN_SHARED_DIR) / "assets/lee-perry-smith/LeePerrySmith.glb";
+}
+#define SKIP_WITHOUT_HEAD_SCAN() \
+    if (!std::filesystem::exists(skin_test::head_scan_glb())) GTEST_SKIP() << "head scan absent: " << skin_test::head_scan_glb()
 
 // Fails the test if any validation message arrived while it ran.
 class GpuTest : public ::testing::Test {

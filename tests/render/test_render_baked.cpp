@@ -99,8 +99,7 @@ TEST_F(GpuTest, BakedSurfaceIrradianceEqualsRasterisedOnTheBust) {
 
 // The head scan: albedo, normal and specular maps, a tangent frame, 17.7 k triangles.
 TEST_F(GpuTest, BakedSurfaceIrradianceEqualsRasterisedOnTheHeadScan) {
-    const std::filesystem::path glb = std::string(SKIN_SHARED_DIR) + "/assets/lee-perry-smith/LeePerrySmith.glb";
-    if (!std::filesystem::exists(glb)) GTEST_SKIP() << "head scan absent: " << glb;
+    SKIP_WITHOUT_HEAD_SCAN();
     expect_baked_equals_rasterised(
         "head", scene::load_scene_file(std::string(SKIN_SOURCE_DIR) + "/assets/scenes/lee-perry-smith.json"), 128, 96);
 }

@@ -8,8 +8,7 @@
 using namespace skin_test;
 
 TEST_F(GpuTest, LeePerrySmithScanRendersFiniteAndLit) {
-    const std::filesystem::path glb = std::string(SKIN_SHARED_DIR) + "/assets/lee-perry-smith/LeePerrySmith.glb";
-    if (!std::filesystem::exists(glb)) GTEST_SKIP() << "head scan absent: " << glb;
+    SKIP_WITHOUT_HEAD_SCAN();
     const auto scene = scene::load_scene_file(std::string(SKIN_SOURCE_DIR) + "/assets/scenes/lee-perry-smith.json");
     render::Renderer r(context(), scene);
     render::RenderOptions o;

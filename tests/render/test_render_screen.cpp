@@ -52,16 +52,6 @@ scene::Image8 edge_texture(int size, double side_mm, glm::dvec2 n) {
     return img;
 }
 
-scene::Image8 uniform_texture(uint8_t v) {
-    scene::Image8 img;
-    img.width = img.height = 4;
-    img.srgb = true;
-    img.origin = "test:uniform";
-    img.rgba.assign(4 * 4 * 4, v);
-    for (size_t i = 3; i < img.rgba.size(); i += 4) img.rgba[i] = 255;
-    return img;
-}
-
 // No specular layer and s = 0: the radiance is M / pi whatever the view angle (diffuse_radiance),
 // and the light entering is E cos (no Fresnel), so L / L_plateau is M / M_plateau exactly.
 void lambertian(scene::Object& o) {

@@ -297,7 +297,9 @@ TEST_F(GpuTest, ShadowEdgesAgainstThePhysicalErfSumAtThePlansSize) {
                 // placements of the texel grid (frame_plan.cpp edge_model): an upper bound, with
                 // 1.5 % of the plateau for the placements it does not sample.
                 EXPECT_LT(err[c], expected[c] + 0.015) << name << ", edge at " << deg << " deg, channel " << c;
-                if (expected[c] == 0) EXPECT_LT(err[c], 0.03) << name << ", edge at " << deg << " deg, channel " << c;
+                if (expected[c] == 0) {
+                    EXPECT_LT(err[c], 0.03) << name << ", edge at " << deg << " deg, channel " << c;
+                }
             }
         }
 }

@@ -72,6 +72,15 @@ std::string left_out_why(const render::FramePlan& p, const std::string& name) {
     return "";
 }
 
+// No transmission pass in the plan, and --explain's reason for leaving `pass` out names `because`.
+void expect_left_out_because(const render::FramePlan& plan, const char* label, const std::string& pass,
+                             const std::string& because) {
+    EXPECT_FALSE(has_pass(plan, "transmission")) << plan.explain();
+    const std::string why = left_out_why(plan, pass);
+    std::printf("[transmission] %s: skip %s -- %s\n", label, pass.c_str(), why.c_str());
+    EXPECT_NE(why.find(because), std::string::npos) << why;
+}
+
 }  // namespace
 
 // Front radiance of a back-lit slab at normal incidence and normal view:
@@ -233,11 +242,7 @@ TEST_F(GpuTest, TransmissionPlannedOnlyWhereThinPartsAreLitFromBehind) {
     {
         const auto scene = scene::default_scene();
         render::Renderer r(context(), scene);
-        const auto plan = r.plan(o);
-        EXPECT_FALSE(has_pass(plan, "transmission")) << plan.explain();
-        const std::string why = left_out_why(plan, "transmission[bust]");
-        std::printf("[transmission] default scene: skip transmission[bust] -- %s\n", why.c_str());
-        EXPECT_NE(why.find("no shadowed light reaches"), std::string::npos) << why;
+        expect_left_out_because(r.plan(o), "default scene", "transmission[bust]", "no shadowed light reaches");
     }
     {
         auto scene = slab_scene(skin1(), {1, 1}, 120.0f);  // thick: a sphere of 100 mm diameter, back-lit
@@ -246,11 +251,7 @@ TEST_F(GpuTest, TransmissionPlannedOnlyWhereThinPartsAreLitFromBehind) {
         scene.lights[0].direction = {0, 0, 1};
         scene.lights[0].cast_shadows = true;
         render::Renderer r(context(), scene);
-        const auto plan = r.plan(o);
-        EXPECT_FALSE(has_pass(plan, "transmission")) << plan.explain();
-        const std::string why = left_out_why(plan, "transmission[sphere]");
-        std::printf("[transmission] thick sphere: skip transmission[sphere] -- %s\n", why.c_str());
-        EXPECT_NE(why.find("no part thinner than"), std::string::npos) << why;
+        expect_left_out_because(r.plan(o), "thick sphere", "transmission[sphere]", "no part thinner than");
     }
 }
 
@@ -261,8 +262,7 @@ TEST_F(GpuTest, TransmissionPlannedOnlyWhereThinPartsAreLitFromBehind) {
 //   - lands on thin parts: that pixel lies within 3 pixels of a camera-facing vertex thinner than
 //     10 mm (the mesh thickness the plan measures, independent of the shadow-map depths the pass uses).
 TEST_F(GpuTest, HeadScanEarsGlowUnderABackLight) {
-    const std::string glb = std::string(SKIN_SHARED_DIR) + "/assets/lee-perry-smith/LeePerrySmith.glb";
-    if (!std::filesystem::exists(glb)) GTEST_SKIP() << "head scan absent: " << glb;
+    SKIP_WITHOUT_HEAD_SCAN();
     const auto scene = scene::load_scene_file(std::string(SKIN_SOURCE_DIR) + "/assets/scenes/lee-perry-smith-backlit.json");
     render::Renderer r(context(), scene);
     render::RenderOptions o;

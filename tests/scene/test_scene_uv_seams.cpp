@@ -53,7 +53,7 @@ TEST(UvSeams, MapContinuesTheSphereAcrossItsMeridian) {
     const float radius = 25.0f;
     const Mesh sphere = make_sphere(radius, 64);
     const int size = 512;
-    const SeamMap map = make_seam_map(sphere, size, 0.05);
+    const SeamMap map = make_seam_map(sphere, find_uv_seams(sphere), size, 0.05);
     EXPECT_EQ(map.mirrored_edges, 0);
     EXPECT_GT(map.mapped_texels, 0);
     double u_lo = 1, u_hi = 0;
@@ -88,11 +88,11 @@ TEST(UvSeams, MapContinuesTheSphereAcrossItsMeridian) {
 TEST(UvSeams, BustMapsLandOnTheSurfaceJustAcrossTheirSeam) {
     const Mesh bust = make_bust(64);
     const int size = 256;
-    const SeamMap map = make_seam_map(bust, size, 4.0 / size);
     const auto sides = find_uv_seams(bust);
-    std::printf("[seams] bust: %d seam edges, %d mirrored, %d mapped texels of %d\n", map.seam_edges, map.mirrored_edges,
+    const SeamMap map = make_seam_map(bust, sides, size, 4.0 / size);
+    std::printf("[seams] bust: %d seam edges, %d mirrored, %d mapped texels of %d\n", int(sides.size() / 2), map.mirrored_edges,
                 map.mapped_texels, size * size);
-    EXPECT_GT(map.seam_edges, 100);
+    EXPECT_GT(sides.size() / 2, 100u);
     EXPECT_EQ(map.mirrored_edges, 0);
     const auto segment_3d = [](glm::dvec3 x, glm::dvec3 a, glm::dvec3 b) {
         const double t = std::clamp(glm::dot(x - a, b - a) / glm::dot(b - a, b - a), 0.0, 1.0);
