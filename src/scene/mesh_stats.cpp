@@ -84,13 +84,22 @@ std::vector<ObjectStats> compute_scene_stats(const Scene& scene) {
 }
 
 SceneBounds scene_bounds(const std::vector<ObjectStats>& stats) {
+    if (stats.empty()) return {};
+    // Centre: the middle of the box around the objects' spheres. Radius: the farthest point of any
+    // object's sphere from it, max_i (|c_i - C| + r_i), so every sphere lies inside (the smallest
+    // enclosing sphere only for one object, where it is that object's own). Half the box's
+    // diagonal over sqrt(3), used before, is r for one object but undersizes a row of objects:
+    // 16 busts along 20 m got a sphere of 6 m, and the shadow map left out the nearest and
+    // farthest busts (lit where the reference shows them shadowed).
     glm::vec3 lo(1e30f), hi(-1e30f);
     for (const auto& s : stats) {
         lo = glm::min(lo, s.center - glm::vec3(s.radius));
         hi = glm::max(hi, s.center + glm::vec3(s.radius));
     }
-    if (stats.empty()) return {};
-    return {0.5f * (lo + hi), std::max(0.5f * glm::length(hi - lo) / std::sqrt(3.0f), 1e-6f)};
+    const glm::vec3 center = 0.5f * (lo + hi);
+    float radius = 1e-6f;
+    for (const auto& s : stats) radius = std::max(radius, glm::length(s.center - center) + s.radius);
+    return {center, radius};
 }
 
 glm::mat4 camera_view_proj(const Camera& cam, const SceneBounds& b, uint32_t width, uint32_t height) {

@@ -80,3 +80,31 @@ TEST_F(ReferenceComparison, BustEnergyWithinTwoPercentOfBrute) {
     EXPECT_GT(c.pixels, 5000u);
     for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(c.channel[ch].mean_ratio, 1.0, 0.02) << "channel " << ch;
 }
+
+// Several objects far apart: the shadow map must cover every one of them. Issue 9's crowd (16
+// busts from 0.5 to 20 m, tools/sss-bench/scenes/crowd.json) measured 1 677 % relative RMS against
+// brute for every GPU method alike: the scene's bounding sphere (scene_bounds) was half the box's
+// diagonal over sqrt(3), 5.8 m for the 20 m row, so the nearest busts lay outside the shadow map and
+// were lit where the bust in front of them shadows them. Here the crowd's nearest two busts (the
+// first shadows the second) and its eleventh, 5.8 m away, which stretches the scene (shadow-map
+// texel 2.1 R / 2048, about 3 mm; with the farthest bust instead, 10 mm, and the first bust's energy
+// 1.019 / 1.022 / 1.023, at the bound: coarse shadow edges). Asserted: the energy over each near bust's interior pixels within 2 %, as
+// for the bust alone (BustEnergyWithinTwoPercentOfBrute). Before the fix the second bust's
+// shadowed side was lit: energy 2.76 / 2.72 / 2.63.
+TEST_F(ReferenceComparison, RowOfBustsShadowsLikeBrute) {
+    scene::Scene s = scene::load_scene_file(std::string(SKIN_SOURCE_DIR) + "/tools/sss-bench/scenes/crowd.json");
+    s.objects = {s.objects[0], s.objects[1], s.objects[10]};
+    constexpr uint32_t w = 192, h = 108;
+    const reference::ReferenceFrame ref = brute(s, w, h, 256);
+    const scene::ImageRgba32f gpu = gpu_diffuse(s, w, h);
+    const std::vector<bool> interior = reference::interior_mask(ref.object_id, w, h);
+    for (int object = 0; object < 2; ++object) {  // the third covers a few pixels
+        std::vector<bool> mask = interior;
+        for (size_t p = 0; p < mask.size(); ++p) mask[p] = mask[p] && ref.object_id[p] == object;
+        const reference::ImageError c = reference::compare_images(gpu, ref.diffuse, mask);
+        print(("row of busts, " + s.objects[object].name).c_str(), c);
+        EXPECT_GT(c.pixels, 1000u);
+        for (int ch = 0; ch < 3; ++ch)
+            EXPECT_NEAR(c.channel[ch].mean_ratio, 1.0, 0.02) << s.objects[object].name << " channel " << ch;
+    }
+}
