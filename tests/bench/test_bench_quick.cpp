@@ -59,7 +59,7 @@ std::string key(const std::string& scene, const std::string& method, const std::
 
 // The quick sweep, written out: GPU texture-space at K in {6, 1} x irradiance {plan, 256}, the
 // 2 % level budget, stretch correction off, transmission off, local diffuse, screen space at K in
-// {6, 1}, auto at its 2 % error budget (each against brute,
+// {6, 1}, auto at error budgets 2 % and 6 % (each against brute,
 // and against photon tracing where it ran); hierarchical at eps 0.05. The slab's
 // marble and the bust's skin1 profiles name their medium, so both have the dipole profile against
 // brute, and, where photon tracing ran (the slab), brute and dipole against photon; the sphere's
@@ -79,7 +79,7 @@ std::set<std::string> expected_rows(const std::set<std::string>& photon_scenes) 
             s.insert(key(scene, "texture", "K=6 irr=plan budget=0.5% stretch=on transmission=off", a));
             s.insert(key(scene, "off", "-", a));
             for (const char* k : {"6", "1"}) s.insert(key(scene, "screen", std::string("K=") + k, a));
-            s.insert(key(scene, "auto", "-", a));
+            for (const char* e : {"2%", "6%"}) s.insert(key(scene, "auto", std::string("error-budget=") + e, a));
         }
         s.insert(key(scene, "hierarchical", "eps=0.05", "brute"));
         if (scene != "sphere") s.insert(key(scene, "brute", "profile=dipole", "brute"));

@@ -98,13 +98,13 @@ TEST(BenchMetrics, HeatMapColourBar) {
 
 // The full sweep of a six-Gaussian profile: texture K (6) x irradiance (6) grid, two more budgets,
 // stretch off, transmission off, and local diffuse: 36 + 2 + 1 + 1 + 1 settings. The quick one:
-// 2 x 2 + 1 + 1 + 1 + 1.
+// 2 x 2 + 1 + 1 + 1 + 1. Then screen space per K and auto at error budgets 2 % and 6 %.
 TEST(BenchSweep, SettingCounts) {
     bench::SweepScope s;
     s.max_gaussians = 6;
     const auto full = bench::gpu_settings(s, {});
-    // texture 40, off 1, screen K = 6..1 (issue 9), auto 1.
-    EXPECT_EQ(full.size(), 48u);
+    // texture 40, off 1, screen K = 6..1 (issue 9), auto at 2 % and 6 %.
+    EXPECT_EQ(full.size(), 49u);
     EXPECT_EQ(full.front().label, "K=6 irr=plan budget=0.5% stretch=on transmission=auto");
     EXPECT_EQ(full.front().config.gaussians, 6);
     EXPECT_FALSE(full.front().config.options.specular);
@@ -113,8 +113,12 @@ TEST(BenchSweep, SettingCounts) {
     EXPECT_EQ(full[41].config.options.method, render::Method::Screen);
     EXPECT_EQ(full.back().method, "auto");
     EXPECT_EQ(full.back().config.options.method, render::Method::Auto);
+    EXPECT_EQ(full[full.size() - 2].label, "error-budget=2%");
+    EXPECT_DOUBLE_EQ(full[full.size() - 2].config.options.error_budget, 0.02);
+    EXPECT_EQ(full.back().label, "error-budget=6%");
+    EXPECT_DOUBLE_EQ(full.back().config.options.error_budget, 0.06);
     s.quick = true;
-    EXPECT_EQ(bench::gpu_settings(s, {}).size(), 11u);  // texture 7, off, screen K in {6, 1}, auto
+    EXPECT_EQ(bench::gpu_settings(s, {}).size(), 12u);  // texture 7, off, screen K in {6, 1}, auto 2 %, 6 %
     EXPECT_EQ(bench::gpu_settings(s, {"off"}).size(), 1u);
     EXPECT_EQ(bench::gpu_settings(s, {"screen"}).size(), 2u);
     int budget = 0, stretch_off = 0, transmission_off = 0;

@@ -222,9 +222,12 @@ json stats_json(const reference::ImageError& e) {
     json j;
     j["pixels"] = e.pixels;
     j["rel_rms"] = rel_rms(e), j["p95"] = p95(e), j["max"] = max_error(e);
-    for (const char* k : {"rel_rms", "p95", "max", "mean_ratio"}) j[std::string(k) + "_rgb"] = json::array();
+    // RMS without the worst 1 % of pixels (shadow-map edges, rims): where a few pixels carry the RMS.
+    j["rel_rms_99"] = worst(e, &reference::ChannelError::relative_rms_99);
+    for (const char* k : {"rel_rms", "rel_rms_99", "p95", "max", "mean_ratio"}) j[std::string(k) + "_rgb"] = json::array();
     for (const auto& c : e.channel) {
         j["rel_rms_rgb"].push_back(c.relative_rms);
+        j["rel_rms_99_rgb"].push_back(c.relative_rms_99);
         j["p95_rgb"].push_back(c.p95);
         j["max_rgb"].push_back(c.max);
         j["mean_ratio_rgb"].push_back(c.mean_ratio);

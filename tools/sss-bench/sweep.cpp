@@ -46,6 +46,10 @@ const std::vector<Knob>& knobs() {
          [](GpuConfig& c, const std::string& v) {
              c.options.transmission = v == "off" ? render::Transmission::Off : render::Transmission::Auto;
          }},
+        // Method auto's largest predicted error per object (--error-budget): the default 2 %, and
+        // 6 %, where the bust's table lets local diffuse and screen space in (README, issue 9).
+        {"error-budget", false, [](const SweepScope&) { return Values{"2%", "6%"}; },
+         [](GpuConfig& c, const std::string& v) { c.options.error_budget = std::stod(v) / 100.0; }},
     };
     return table;
 }
@@ -61,7 +65,7 @@ const std::vector<GpuMethod> kGpuMethods = {
     {"texture", render::Method::TextureSpace, {"K", "irr", "budget", "stretch", "transmission"}},
     {"off", render::Method::Off, {}},
     {"screen", render::Method::Screen, {"K"}},
-    {"auto", render::Method::Auto, {}},  // per object, error budget 2 % (RenderOptions' default)
+    {"auto", render::Method::Auto, {"error-budget"}},  // per object
 };
 
 const Knob& knob(const std::string& name) {
