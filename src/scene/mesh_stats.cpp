@@ -103,8 +103,12 @@ SceneBounds scene_bounds(const std::vector<ObjectStats>& stats) {
 }
 
 glm::mat4 camera_view_proj(const Camera& cam, const SceneBounds& b, uint32_t width, uint32_t height) {
-    const float dist = glm::length(b.center - cam.position);
-    const float far = cam.far_plane > 0 ? cam.far_plane : dist + 2.0f * b.radius;
+    // The clip planes are perpendicular to the view axis: the scene's sphere spans view depths
+    // dist +- R with dist its centre's depth along the axis (not its distance from the camera,
+    // which is larger off the axis: a bust 20 m away and 15 deg aside has its near side 0.7 m in
+    // front of a plane at distance - 2R, and was clipped away whole when alone in the scene).
+    const float dist = glm::dot(b.center - cam.position, glm::normalize(cam.target - cam.position));
+    const float far = cam.far_plane > 0 ? cam.far_plane : std::max(dist + 2.0f * b.radius, 1e-6f);
     const float near = cam.near_plane > 0 ? cam.near_plane : std::max(far * 1e-4f, dist - 2.0f * b.radius);
     const float aspect = float(width) / float(height);
     glm::mat4 proj = cam.orthographic ? glm::ortho(-0.5f * cam.ortho_height * aspect, 0.5f * cam.ortho_height * aspect,

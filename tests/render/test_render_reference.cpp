@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <string>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "reference/frame.h"
 #include "reference/metrics.h"
 #include "render_test_util.h"
@@ -82,18 +84,23 @@ TEST_F(ReferenceComparison, BustEnergyWithinTwoPercentOfBrute) {
 }
 
 // Several objects far apart: the shadow map must cover every one of them. Issue 9's crowd (16
-// busts from 0.5 to 20 m, tools/sss-bench/scenes/crowd.json) measured 1 677 % relative RMS against
-// brute for every GPU method alike: the scene's bounding sphere (scene_bounds) was half the box's
-// diagonal over sqrt(3), 5.8 m for the 20 m row, so the nearest busts lay outside the shadow map and
-// were lit where the bust in front of them shadows them. Here the crowd's nearest two busts (the
-// first shadows the second) and its eleventh, 5.8 m away, which stretches the scene (shadow-map
-// texel 2.1 R / 2048, about 3 mm; with the farthest bust instead, 10 mm, and the first bust's energy
-// 1.019 / 1.022 / 1.023, at the bound: coarse shadow edges). Asserted: the energy over each near bust's interior pixels within 2 %, as
-// for the bust alone (BustEnergyWithinTwoPercentOfBrute). Before the fix the second bust's
-// shadowed side was lit: energy 2.76 / 2.72 / 2.63.
+// busts from 0.5 to 20 m, a first layout of tools/sss-bench/scenes/crowd.json) measured 1 677 %
+// relative RMS against brute for every GPU method alike: the scene's bounding sphere (scene_bounds)
+// was half the box's diagonal over sqrt(3), 5.8 m for the 20 m row, so the nearest busts lay outside
+// the shadow map and were lit where the bust in front of them shadows them. Here three busts of that
+// layout: the nearest two (0.5 and 0.64 m; the first shadows the second) and one 5.8 m away, which
+// stretches the scene (shadow-map texel 2.1 R / 2048, about 3 mm; with a bust at 20 m instead,
+// 10 mm, and the first bust's energy 1.019 / 1.022 / 1.023, at the bound: coarse shadow edges).
+// Asserted: the energy over each near bust's interior pixels within 2 %, as for the bust alone
+// (BustEnergyWithinTwoPercentOfBrute). Before the fix the second bust's shadowed side was lit:
+// energy 2.76 / 2.72 / 2.63.
 TEST_F(ReferenceComparison, RowOfBustsShadowsLikeBrute) {
     scene::Scene s = scene::load_scene_file(std::string(SKIN_SOURCE_DIR) + "/tools/sss-bench/scenes/crowd.json");
-    s.objects = {s.objects[0], s.objects[1], s.objects[10]};
+    s.camera.position = {0, 15, 0}, s.camera.target = {0, 15, -1000}, s.camera.up = {0, 1, 0};
+    const glm::vec3 places[] = {{-171.01f, 0, -469.846f}, {-14.878f, 0, -639.229f}, {-407.938f, 0, -5833.79f}};
+    s.objects.resize(3);
+    for (int i = 0; i < 3; ++i)  // the scene file's transform: T R_y(35 deg)
+        s.objects[i].model = glm::rotate(glm::translate(glm::mat4(1.0f), places[i]), glm::radians(35.0f), {0, 1, 0});
     constexpr uint32_t w = 192, h = 108;
     const reference::ReferenceFrame ref = brute(s, w, h, 256);
     const scene::ImageRgba32f gpu = gpu_diffuse(s, w, h);

@@ -1,6 +1,7 @@
 // scene_bounds: the sphere the camera's automatic near/far planes and the shadow maps are fitted to
 // must hold every object (a point outside it is outside the shadow map: lit whatever casts a
 // shadow on it).
+#include <cmath>
 #include <cstdio>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -78,4 +79,25 @@ TEST(SceneBounds, OneObjectIsItsOwnSphere) {
     EXPECT_NEAR(b.radius, stats[0].radius, tol);
     EXPECT_NEAR(glm::length(b.center - stats[0].center), 0.0f, tol);
     EXPECT_LE(farthest_vertex_over_radius(s, b), 1.0 + 1e-5);
+}
+
+// The camera's automatic near and far planes hold the whole scene: every vertex lands at a clip
+// depth in [0, 1]. A single bust 20 m away and 15 deg off the view axis (issue 9's crowd: alone,
+// its farthest busts rendered nothing): its depth along the axis is 20 m cos 15 deg = 19.3 m,
+// in front of a near plane put at its distance minus twice its radius (19.6 m).
+TEST(SceneBounds, CameraPlanesHoldAnOffAxisObject) {
+    for (const float bearing_deg : {0.0f, 15.0f, 40.0f}) {
+        const float b = glm::radians(bearing_deg);
+        Scene s = busts_at({{20000.0f * std::sin(b), 0, -20000.0f * std::cos(b)}});
+        s.camera.position = {0, 0, 0}, s.camera.target = {0, 0, -1000}, s.camera.up = {0, 1, 0};
+        s.camera.fov_y_deg = 30, s.camera.orthographic = false;
+        const glm::mat4 vp = camera_view_proj(s.camera, scene_bounds(compute_scene_stats(s)), 1280, 720);
+        double lo = 1e30, hi = -1e30;
+        for (const auto& v : s.objects[0].mesh.vertices) {
+            const glm::vec4 c = vp * s.objects[0].model * glm::vec4(v.position, 1.0f);
+            lo = std::min(lo, double(c.z / c.w)), hi = std::max(hi, double(c.z / c.w));
+        }
+        EXPECT_GE(lo, 0.0) << "bearing " << bearing_deg << " deg: part of the object in front of the near plane";
+        EXPECT_LE(hi, 1.0) << "bearing " << bearing_deg << " deg: part of the object behind the far plane";
+    }
 }
