@@ -26,6 +26,11 @@ layout(constant_id = 10) const int SHADOW_SLOT_1 = -1;
 layout(constant_id = 11) const int SHADOW_SLOT_2 = -1;
 layout(constant_id = 12) const int SHADOW_SLOT_3 = -1;   // final.frag in texture space: write M(x)
 layout(constant_id = 13) const int TRANSMISSION = 0;     // 1: add transmitted_tex (light through thin parts)
+// Camera pass in texture space: the unblurred Gaussians (narrower than a texel) drawn one by one
+// with edge-resolved shadows (narrow_visibility); 0: the unblurred weight times E at the pixel.
+layout(constant_id = 15) const int NARROW_COUNT = 0;
+layout(constant_id = 16) const int NARROW_STEPS = 5;   // bisection steps of narrow_visibility's edge search
+#define MAX_NARROW 4   // kMaxNarrow in src/render/gpu_types.h
 
 struct LightData {
     vec4 color;          // rgb * intensity; w = type (0 directional, 1 point, 2 spot)
@@ -59,6 +64,7 @@ layout(set = 0, binding = 1) uniform ObjectBlock {
     vec4 transmit_lights;   // per light: 1 when the plan includes its transmission
     vec4 transmit_table[TRANSMIT_ENTRIES];  // rgb: T_c(j step_c) / R_c, from sss::make_transmittance_table
     vec4 area_weight;             // xy: 1 / typical mm per uv (u, v); zw: exponents of the relative stretch (irradiance.frag)
+    vec4 narrow_term[MAX_NARROW]; // rgb: weight, a: drawn sigma (mm) of the unblurred Gaussians, narrowest first (NARROW_COUNT)
 } object;
 
 layout(set = 0, binding = 2) uniform sampler2D albedo_tex;
@@ -176,12 +182,169 @@ float shadow_visibility(int i, vec3 P, vec3 Ngeom, vec3 fx, vec3 fy) {
     return sum * (1.0 / float(SHADOW_TAPS * SHADOW_TAPS));
 }
 
+// ---- Edge-resolved shadows for the unblurred Gaussians (issue 8) ---------------------------------
+// Standard normal CDF Phi(x) = (1 + erf(x / sqrt 2)) / 2, erf by Abramowitz & Stegun 7.1.26
+// (|error| <= 1.5e-7).
+float std_normal_cdf(float x) {
+    float z = abs(x) * 0.70710678;
+    float t = 1.0 / (1.0 + 0.3275911 * z);
+    float poly = t * (0.254829592 + t * (-0.284496736 + t * (1.421413741 + t * (-1.453152027 + t * 1.061405429))));
+    float erf_z = 1.0 - poly * exp(-z * z);
+    return 0.5 + 0.5 * sign(x) * erf_z;
+}
+
+// One bilinear depth compare at light clip coordinates c (explicit LOD: these taps run in
+// non-uniform control flow, where implicit derivatives are undefined).
+float shadow_tap(int slot, vec4 c) {
+    c.xyz /= c.w;
+    return texture(shadow_maps[slot], vec3(c.xy * 0.5 + 0.5, min(c.z, 1.0)));
+}
+
+// Where the 1/2 crossing of V(c0 + cn t) lies (t in units of R) in [-1, 1], searched from t = 0
+// outwards over 5 samples R/2 apart (the centre's value given), then placed by NARROW_STEPS
+// bisection steps (the plan's count: until the bracket is below half a map texel, where the
+// bilinear compare's ramp is linear) and a linear interpolation. rising: +1 where V grows with t.
+// False where no sample pair brackets 1/2.
+bool edge_crossing(int slot, vec4 c0, vec4 cn, float centre, out float t_star, out float rising) {
+    float v0 = shadow_tap(slot, c0 - cn), v1 = shadow_tap(slot, c0 - cn * 0.5), v2 = centre;
+    float v3 = shadow_tap(slot, c0 + cn * 0.5), v4 = shadow_tap(slot, c0 + cn);
+    // nearest bracket to the centre: [0, 1/2], [-1/2, 0], then [1/2, 1], [-1, -1/2] (selects, no
+    // dynamically indexed array: llvmpipe spills those to memory)
+    bool b2 = (v2 - 0.5) * (v3 - 0.5) <= 0.0 && v2 != v3, b1 = (v1 - 0.5) * (v2 - 0.5) <= 0.0 && v1 != v2;
+    bool b3 = (v3 - 0.5) * (v4 - 0.5) <= 0.0 && v3 != v4, b0 = (v0 - 0.5) * (v1 - 0.5) <= 0.0 && v0 != v1;
+    float ta = b2 ? 0.0 : b1 ? -0.5 : b3 ? 0.5 : -1.0;
+    float va = b2 ? v2 : b1 ? v1 : b3 ? v3 : v0;
+    float vb = b2 ? v3 : b1 ? v2 : b3 ? v4 : v1;
+    float tb = ta + 0.5;
+    rising = vb > va ? 1.0 : -1.0;
+    for (int s = 0; s < NARROW_STEPS; ++s) {
+        float tm = 0.5 * (ta + tb), vm = shadow_tap(slot, c0 + cn * tm);
+        bool lower = (vm - 0.5) * (va - 0.5) > 0.0;
+        ta = lower ? tm : ta, va = lower ? vm : va;
+        tb = lower ? tb : tm, vb = lower ? vb : vm;
+    }
+    t_star = abs(vb - va) > 1e-6 ? ta + (0.5 - va) / (vb - va) * (tb - ta) : 0.5 * (ta + tb);
+    return b0 || b1 || b2 || b3;
+}
+
+// The crossing of 1/2 along c0 + cn t near a known one, t0 +- w (both in units of R): the two ends,
+// then 3 bisection steps (w is 1.5 map texels: the bracket ends below half a texel) and a linear
+// interpolation. Without a bracket there t0 itself.
+float edge_crossing_near(int slot, vec4 c0, vec4 cn, float t0, float w) {
+    float ta = t0 - w, tb = t0 + w;
+    float va = shadow_tap(slot, c0 + cn * ta), vb = shadow_tap(slot, c0 + cn * tb);
+    bool bracketed = (va - 0.5) * (vb - 0.5) <= 0.0 && va != vb;
+    for (int s = 0; s < 3; ++s) {
+        float tm = 0.5 * (ta + tb), vm = shadow_tap(slot, c0 + cn * tm);
+        bool lower = (vm - 0.5) * (va - 0.5) > 0.0;
+        ta = lower ? tm : ta, va = lower ? vm : va;
+        tb = lower ? tb : tm, vb = lower ? vb : vm;
+    }
+    float t = abs(vb - va) > 1e-6 ? ta + (0.5 - va) / (vb - va) * (tb - ta) : 0.5 * (ta + tb);
+    return bracketed ? t : t0;
+}
+
+// Visibility of light i for each unblurred Gaussian k: the light's shadow on the surface convolved
+// with the Gaussian itself, V_k(x) = (G_sigma_k * V)(x) in the tangent plane, which is what the
+// exitance sum_k w_k (G_k * E)(x) needs of a Gaussian too narrow for the irradiance texture. Lights
+// here are points or directions, so shadows are hard: near x a shadow edge is a line, and for a
+// line at signed distance d (into the lit side) the convolution is exactly Phi(d / sigma_k). So
+// instead of filtering (a 0.02-0.4 mm Gaussian over a map of 0.04-0.15 mm texels would need
+// 10^2-10^3 taps, and the one-pixel box of the footprint filter is not the Gaussian), the edge
+// is located and Phi evaluated:
+//  1. probe: 3 x 3 taps at spacing R = 3 sigma_max in the tangent plane; a straight edge closer
+//     than R to x always separates two of them. All equal: no edge within reach, V_k = the centre.
+//  2. the probe's first moment points into the lit side, n0, roughly along the edge's normal n: on
+//     a 3 x 3 grid within 12 degrees (edges at 30 degrees: moment at 18), which lengthens the
+//     distance below by 1/cos, 2 %. Along x + t n0 the crossing of 1/2 is found (edge_crossing).
+//     The bilinear compares make V continuous; it crosses 1/2 halfway between the last occluded
+//     and the first lit map texel centre, so the edge is placed within half a map texel
+//     (frame_plan.cpp's expected edge error).
+//  2b. along a staircased edge (at 30 degrees to the map, say) that crossing follows each stair,
+//     up to half a texel either way, while the physical convolution averages the edge along its
+//     length over sigma_k. So the crossings on the parallel lines one map texel either side are
+//     found too (edge_crossing_near, 5 taps each) and
+//  3. V_k = sum_j g_k(y_j) Phi(d_j / sigma_k) / sum_j g_k(y_j), d_j = -t_j (or t_j where V falls
+//     along n0), g_k the Gaussian along the edge at y_j = 0, -+1 texel: each slice across the
+//     edge is a step, and the Gaussian's integral along the edge weights them. One line alone: a
+//     ripple of 7.1 % of the plateau in blue (GPU Gems 3, edge at 30 degrees to a 4096^2 map);
+//     three: 3.8 %.
+// Where the line does not cross (a corner, a strip narrower than R) V_k is the centre's value.
+// Taps lie on the plane through P perpendicular to Ngeom and are moved towards the light as in
+// shadow_visibility (acne). Every tap is unconditional: llvmpipe runs both sides of a branch (and
+// a loop's first pass, and code after a discard) for all lanes, so a skipped path saves nothing
+// there; so do dynamically indexed arrays, which it spills to memory.
+void narrow_visibility(int i, vec3 P, vec3 Ngeom, out float vis[MAX_NARROW]) {
+    for (int k = 0; k < MAX_NARROW; ++k) vis[k] = 1.0;
+    int slot = shadow_slot(i);
+    if (SHADOW_COUNT == 0 || slot < 0 || NARROW_COUNT == 0) return;
+    LightData light = frame.lights[i];
+    vec3 L = light_direction(i, P);
+    float texel = light.params.y;
+    float cos_t = clamp(abs(dot(Ngeom, L)), 0.1, 1.0);
+    float tan_t = sqrt(1.0 - cos_t * cos_t) / cos_t;
+    vec3 T = normalize(abs(Ngeom.x) < 0.9 ? cross(Ngeom, vec3(1.0, 0.0, 0.0)) : cross(Ngeom, vec3(0.0, 1.0, 0.0)));
+    vec3 B = cross(Ngeom, T);
+    float mm = object.misc.x;  // mm per world unit
+    float R = 3.0 * object.narrow_term[NARROW_COUNT - 1].a / mm;
+    vec4 c0 = light.shadow_matrix * vec4(P + L * texel * (0.5 + 1.5 * tan_t), 1.0);
+    vec4 cT = light.shadow_matrix * vec4(T * R, 0.0), cB = light.shadow_matrix * vec4(B * R, 0.0);
+    // 1. probe
+    float lo = 1.0, hi = 0.0, centre = 0.0;
+    vec2 moment = vec2(0.0);
+    for (int b = -1; b <= 1; ++b)
+        for (int a = -1; a <= 1; ++a) {
+            float v = shadow_tap(slot, c0 + cT * float(a) + cB * float(b));
+            lo = min(lo, v), hi = max(hi, v);
+            moment += v * vec2(a, b);
+            if (a == 0 && b == 0) centre = v;
+        }
+    // 2. along n0
+    vec2 n0 = length(moment) > 1e-4 ? normalize(moment) : vec2(1.0, 0.0), e0 = vec2(-n0.y, n0.x);
+    vec4 cn = cT * n0.x + cB * n0.y, ce = cT * e0.x + cB * e0.y;
+    float t_star, rising;
+    bool crossed = edge_crossing(slot, c0, cn, centre, t_star, rising);
+    // 2b. the same along the lines one map texel either side
+    float h = texel / R;  // one map texel, units of R
+    float t_minus = edge_crossing_near(slot, c0 - ce * h, cn, t_star, 1.5 * h);
+    float t_plus = edge_crossing_near(slot, c0 + ce * h, cn, t_star, 1.5 * h);
+    // 3. per Gaussian, the three slices weighted by the Gaussian along the edge
+    bool edge = hi - lo >= 1e-3 && crossed;
+    for (int k = 0; k < NARROW_COUNT; ++k) {
+        float sigma = object.narrow_term[k].a / (mm * R);  // units of R
+        float w_side = exp(-0.5 * h * h / (sigma * sigma));
+        float v = (std_normal_cdf(-rising * t_star / sigma) +
+                   w_side * (std_normal_cdf(-rising * t_minus / sigma) + std_normal_cdf(-rising * t_plus / sigma))) /
+                  (1.0 + 2.0 * w_side);
+        vis[k] = edge ? v : centre;
+    }
+}
+
 // Visibility of each light, filtered once per invocation and read by every lighting term:
 // PREPARE_SHADOWS(P, Ngeom) in main(), in uniform control flow (a macro because the vertex
 // shaders that include this file have no derivatives).
+// With unblurred Gaussians drawn one by one (the camera pass in texture space) each light's
+// visibility is resolved at the edge per Gaussian instead (narrow_visibility), and the specular
+// layer sees the narrowest one's: the light at the point, the edge placed as the diffuse one.
 float light_visibility[MAX_LIGHTS];
+float narrow_light_visibility[MAX_LIGHTS * MAX_NARROW];  // [i * MAX_NARROW + k]
+void prepare_light(int i, vec3 P, vec3 Ngeom, vec3 fx, vec3 fy) {
+    if (NARROW_COUNT > 0) {
+        float vis[MAX_NARROW];
+        narrow_visibility(i, P, Ngeom, vis);
+        for (int k = 0; k < MAX_NARROW; ++k) narrow_light_visibility[i * MAX_NARROW + k] = vis[k];
+        light_visibility[i] = vis[0];
+    } else {
+        light_visibility[i] = shadow_visibility(i, P, Ngeom, fx, fy);
+    }
+}
+// One call per light with a constant index, not a loop: a loop too long to unroll would index the
+// shadow-map array with a variable (llvmpipe then samples lane by lane: the camera pass cost 3x).
 void prepare_shadows(vec3 P, vec3 Ngeom, vec3 fx, vec3 fy) {
-    for (int i = 0; i < LIGHT_COUNT; ++i) light_visibility[i] = shadow_visibility(i, P, Ngeom, fx, fy);
+    if (LIGHT_COUNT > 0) prepare_light(0, P, Ngeom, fx, fy);
+    if (LIGHT_COUNT > 1) prepare_light(1, P, Ngeom, fx, fy);
+    if (LIGHT_COUNT > 2) prepare_light(2, P, Ngeom, fx, fy);
+    if (LIGHT_COUNT > 3) prepare_light(3, P, Ngeom, fx, fy);
 }
 #define PREPARE_SHADOWS(P, Ngeom) prepare_shadows(P, Ngeom, dFdx(P), dFdy(P))
 
@@ -270,6 +433,27 @@ vec3 transmitted_irradiance(vec3 P, vec3 N, vec3 Ngeom, float s) {
         if (c > 0.0) sum += E * c * (1.0 - s * fresnel_dielectric(object.material.z, c));
     }
     return sum;
+}
+
+// The unblurred Gaussians' exitance at P, sum_k w_k (G_k * E)(P) (times the pre-scatter albedo
+// outside): each light's irradiance entering the medium is smooth on their scale, its shadow is
+// not, so each Gaussian sees the light through its own visibility (narrow_visibility); ambient is
+// uniform.
+vec3 narrow_exitance(vec3 P, vec3 N, vec3 Ngeom, float s) {
+    vec3 ambient = frame.ambient.rgb * (1.0 - s * object.material.w);
+    vec3 Ek[MAX_NARROW];
+    for (int k = 0; k < MAX_NARROW; ++k) Ek[k] = ambient;
+    for (int i = 0; i < LIGHT_COUNT; ++i) {
+        vec3 L;
+        vec3 E = light_irradiance_unshadowed(i, P, L);
+        float c = dot(N, L);
+        if (c <= 0.0) continue;
+        E *= c * (1.0 - s * fresnel_dielectric(object.material.z, c));
+        for (int k = 0; k < NARROW_COUNT; ++k) Ek[k] += E * narrow_light_visibility[i * MAX_NARROW + k];
+    }
+    vec3 M = vec3(0.0);
+    for (int k = 0; k < NARROW_COUNT; ++k) M += object.narrow_term[k].rgb * Ek[k];
+    return M;
 }
 
 // Radiance of the diffuse exitance M leaving towards V: M times the exit factor L/M (1/sr),

@@ -3,7 +3,9 @@
 // albedo and Fresnel at exit, plus the specular layer, into linear HDR.
 //   M(x) = w_0 E(x) + sum_k w_k (G(v_k) * E)(x)       exitance from the Gaussian sum
 // w_0 collects the Gaussians narrower than a texel; its E(x) is evaluated here, at the pixel, so
-// the finest detail is not limited by the irradiance texture (which only feeds the blur chain).
+// the finest detail is not limited by the irradiance texture (which only feeds the blur chain);
+// in texture space each of them sees the lights through its own edge-resolved shadow
+// (narrow_exitance in common.glsl), so their sum follows sum_k w_k Phi(d / sigma_k) at an edge.
 #include "common.glsl"
 
 layout(location = 0) in vec3 in_world;
@@ -16,7 +18,8 @@ vec3 unpremultiply(vec4 v) { return v.rgb / max(v.a, 1e-6); }
 
 // Diffuse exitance M at the pixel (texture space, or local diffuse with unblurred_weight = R).
 vec3 camera_exitance(vec3 N, vec3 Ng, float s) {
-    vec3 M = object.unblurred_weight.rgb * pre_scatter_albedo(in_uv) * transmitted_irradiance(in_world, N, Ng, s);
+    vec3 M = pre_scatter_albedo(in_uv) * (NARROW_COUNT > 0 ? narrow_exitance(in_world, N, Ng, s)
+                                                           : object.unblurred_weight.rgb * transmitted_irradiance(in_world, N, Ng, s));
     // Transmitted light (already times the pre-scatter albedo) for the unblurred weight, read from
     // the transmission pass's texture; the levels carry it through the irradiance texture.
     if (TRANSMISSION != 0) M += object.unblurred_weight.rgb * unpremultiply(texture(transmitted_tex, in_uv));

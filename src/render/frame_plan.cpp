@@ -87,123 +87,6 @@ namespace {
 
 namespace {
 
-// The pieces of expected_edge_error on one grid of d, so the plan can try texture shares cheaply.
-// Edges run at 0°, 30° and 45° to the pixel and texel axes; each case is a row of `box` (pixel)
-// and `texture` (texture), over the same d grid.
-struct EdgeModel {
-    std::vector<std::vector<double>> box;          // B_p(d) per angle case
-    std::vector<std::vector<double>> texture;      // T(d) per (angle, grid offset) case
-    std::vector<int> box_of;                       // texture case -> its angle's box row
-    std::array<std::vector<double>, 3> physical;   // sum_{k unblurred} w_kc Phi(d / sigma_k)
-    sss::Rgb unblurred{0, 0, 0}, total{0, 0, 0};
-};
-
-// Fraction of an axis-aligned square of side `side` centred at signed distance `delta` from a
-// straight edge (normal at `angle` to the x axis) that lies on the lit side: the CDF at delta of
-// the square's projection on the normal, a sum of two uniforms of widths a = side |cos|, b = side |sin|.
-double square_coverage(double delta, double side, double angle) {
-    if (side <= 0) return delta > 0 ? 1.0 : delta < 0 ? 0.0 : 0.5;
-    double a = side * std::abs(std::cos(angle)), b = side * std::abs(std::sin(angle));
-    if (a < b) std::swap(a, b);
-    const double x = delta + 0.5 * (a + b);  // distance from the projection's lower end
-    if (x <= 0) return 0.0;
-    if (x >= a + b) return 1.0;
-    if (b < 1e-12 * a) return x / a;
-    if (x < b) return x * x / (2 * a * b);
-    if (x <= a) return (x - 0.5 * b) / a;
-    const double y = a + b - x;
-    return 1.0 - y * y / (2 * a * b);
-}
-
-// What a footprint's shadow filter (shaders/common.glsl shadow_visibility) sees of the edge: taps
-// x taps at the centres of the footprint's sub-cells (each axis capped at 4 taps map texels; 3 in
-// the camera pass, 2 in the irradiance pass), each a bilinear compare, i.e. a tent of one map
-// texel's half-width. Without a shadow map (map_texel 0) the footprint's exact coverage.
-double footprint_coverage(double delta, double side, double angle, double map_texel, int taps) {
-    if (map_texel <= 0) return square_coverage(delta, side, angle);
-    side = std::min(side, 4.0 * taps * map_texel);
-    const double cx = std::cos(angle), sy = std::sin(angle), mid = 0.5 * (taps - 1);
-    double sum = 0;
-    for (int b = 0; b < taps; ++b)
-        for (int a = 0; a < taps; ++a) {
-            const double x = delta + ((a - mid) * cx + (b - mid) * sy) * side / taps;
-            const double u = std::clamp(x / map_texel, -1.0, 1.0);  // tent CDF of half-width map_texel
-            sum += u < 0 ? 0.5 * (1 + u) * (1 + u) : 1 - 0.5 * (1 - u) * (1 - u);
-        }
-    return sum / (taps * taps);
-}
-
-EdgeModel edge_model(const sss::DiffusionProfile& profile, const std::vector<bool>& unblurred, double pixel_mm,
-                     double texel_mm, double map_texel_mm) {
-    EdgeModel m;
-    m.total = profile.weight_sum();
-    // Beyond the widest of the pixel, two texels and 6 sigma of every unblurred term both sides are flat.
-    double reach = std::max(pixel_mm, 2.0 * texel_mm);
-    for (size_t k = 0; k < profile.gaussians.size(); ++k)
-        if (unblurred[k]) reach = std::max(reach, 6.0 * std::sqrt(profile.gaussians[k].variance_mm2));
-    constexpr int kSteps = 600, kOffsets = 8;
-    const double angles[] = {0.0, std::numbers::pi / 6, std::numbers::pi / 4};
-    std::vector<double> ds;
-    for (int i = 0; i <= kSteps; ++i) ds.push_back(reach * (2.0 * i / kSteps - 1.0));
-    for (int c = 0; c < 3; ++c) m.physical[c].assign(ds.size(), 0.0);
-    for (size_t i = 0; i < ds.size(); ++i)
-        for (size_t k = 0; k < profile.gaussians.size(); ++k) {
-            if (!unblurred[k]) continue;
-            const double phi = 0.5 * std::erfc(-ds[i] / std::sqrt(2.0 * profile.gaussians[k].variance_mm2));
-            for (int c = 0; c < 3; ++c) m.physical[c][i] += profile.gaussians[k].weights[c] * phi;
-        }
-    for (int ai = 0; ai < 3; ++ai) {
-        const double th = angles[ai];
-        const glm::dvec2 n(std::cos(th), std::sin(th)), t(-n.y, n.x);
-        std::vector<double> box;
-        for (double d : ds) box.push_back(footprint_coverage(d, pixel_mm, th, map_texel_mm, 3));
-        m.box.push_back(box);
-        if (texel_mm <= 0) continue;
-        // Texel centres at (offset + (i + 1/2, j + 1/2)) h hold the texel's coverage; the camera pass
-        // interpolates them bilinearly at x = d n + s t (s: a few places along the edge).
-        for (int o = 0; o < kOffsets; ++o) {
-            const glm::dvec2 offset = glm::dvec2(o, (o * 3) % kOffsets) * (texel_mm / kOffsets);
-            const double s_along = texel_mm * 0.37 * o;
-            std::vector<double> tex;
-            for (double d : ds) {
-                const glm::dvec2 x = (d * n + s_along * t - offset) / texel_mm - 0.5;
-                const glm::dvec2 j = glm::floor(x), f = x - j;
-                auto cov = [&](double di, double dj) {
-                    const glm::dvec2 centre = (j + glm::dvec2(di, dj) + 0.5) * texel_mm + offset;
-                    return footprint_coverage(glm::dot(n, centre), texel_mm, th, map_texel_mm, 2);
-                };
-                tex.push_back((1 - f.x) * (1 - f.y) * cov(0, 0) + f.x * (1 - f.y) * cov(1, 0) +
-                              (1 - f.x) * f.y * cov(0, 1) + f.x * f.y * cov(1, 1));
-            }
-            m.texture.push_back(tex);
-            m.box_of.push_back(ai);
-        }
-    }
-    for (size_t k = 0; k < profile.gaussians.size(); ++k)
-        if (unblurred[k])
-            for (int c = 0; c < 3; ++c) m.unblurred[c] += profile.gaussians[k].weights[c];
-    return m;
-}
-
-double edge_error_of(const EdgeModel& m, int c, double texture_weight) {
-    if (m.total[c] <= 0) return 0;
-    const double pixel_weight = m.unblurred[c] - texture_weight;
-    double worst = 0;
-    if (texture_weight > 0) {
-        for (size_t r = 0; r < m.texture.size(); ++r) {
-            const auto& box = m.box[m.box_of[r]];
-            for (size_t i = 0; i < box.size(); ++i)
-                worst = std::max(worst, std::abs(pixel_weight * box[i] + texture_weight * m.texture[r][i] - m.physical[c][i]));
-        }
-    } else {
-        for (const auto& box : m.box)
-            for (size_t i = 0; i < box.size(); ++i)
-                worst = std::max(worst, std::abs(m.unblurred[c] * box[i] - m.physical[c][i]));
-    }
-    return worst / m.total[c];
-}
-
-
 // Screen-space diffusion of one object (issue 9): the Gaussian chain of texture space, run over the
 // camera pass' diffuse irradiance in screen space (the sum-of-Gaussians screen-space method of
 // Jimenez et al. 2009, "Screen-space perceptual rendering of human skin").
@@ -353,11 +236,37 @@ void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBo
 
 }  // namespace
 
-sss::Rgb expected_edge_error(const sss::DiffusionProfile& profile, const std::vector<bool>& unblurred, double pixel_mm,
-                             double texel_mm, const sss::Rgb& texture_weight, double map_texel_mm) {
-    const EdgeModel m = edge_model(profile, unblurred, pixel_mm, texel_mm, map_texel_mm);
+double drawn_narrow_sigma_mm(double sigma_mm, double map_texel_mm) {
+    return std::sqrt(sigma_mm * sigma_mm + map_texel_mm * map_texel_mm / 12.0);
+}
+
+sss::Rgb expected_edge_error(const sss::DiffusionProfile& profile, const std::vector<bool>& unblurred,
+                             double map_texel_mm) {
     sss::Rgb e{0, 0, 0};
-    for (int c = 0; c < 3; ++c) e[c] = edge_error_of(m, c, texel_mm > 0 ? texture_weight[c] : 0.0);
+    const sss::Rgb total = profile.weight_sum();
+    const double delta = 0.5 * map_texel_mm;  // the edge's worst placement error
+    if (delta <= 0) return e;
+    double sigma_min = 1e30;
+    for (size_t k = 0; k < profile.gaussians.size(); ++k)
+        if (unblurred[k]) sigma_min = std::min(sigma_min, std::sqrt(profile.gaussians[k].variance_mm2));
+    if (sigma_min > 1e29) return e;
+    // The difference is largest within a few of the narrowest widths of the edge: scan d finely there.
+    constexpr int kSteps = 4000;
+    const double reach = 2 * delta + 6 * drawn_narrow_sigma_mm(sigma_min, map_texel_mm);
+    for (double u : {-delta, delta})
+        for (int i = 0; i <= kSteps; ++i) {
+            const double d = reach * (2.0 * i / kSteps - 1.0);
+            sss::Rgb diff{0, 0, 0};
+            for (size_t k = 0; k < profile.gaussians.size(); ++k) {
+                if (!unblurred[k]) continue;
+                const double v = profile.gaussians[k].variance_mm2, s = drawn_narrow_sigma_mm(std::sqrt(v), map_texel_mm);
+                const double drawn = 0.5 * std::erfc(-(d + u) / (std::numbers::sqrt2 * s));
+                const double truth = 0.5 * std::erfc(-d / std::sqrt(2.0 * v));
+                for (int c = 0; c < 3; ++c) diff[c] += profile.gaussians[k].weights[c] * (drawn - truth);
+            }
+            for (int c = 0; c < 3; ++c)
+                if (total[c] > 0) e[c] = std::max(e[c], std::abs(diff[c]) / total[c]);
+        }
     return e;
 }
 
@@ -802,42 +711,44 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         // The chain's textures carry the row weight s_b^(-1/2) of the second blur axis from the
         // irradiance pass on (the area weights above); without a blurred level there is none.
         if (!op.levels.empty()) op.irradiance_area_exponent[second_axis] = -0.5f;
-        // What the unblurred Gaussians cost at a hard shadow edge, against the whole profile's
-        // physical response. Part of their weight may come from the irradiance texture instead of
-        // the pixel: its bilinear lookup of box-filtered texels is a kernel about a texel wide
-        // (variance h^2/4), wider than the pixel's one-pixel box, and the two together follow the
-        // erf sum of Gaussians between those widths more closely than either. Per channel the share
-        // T_c in [0, U_c] (steps of U_c/50) that minimises the expected error is taken, if it gains
-        // at least 0.5 % of the plateau (else the irradiance texture is not needed for it).
-        const EdgeModel model = edge_model(*profile, unblurred, op.pixel_mm, op.texel_mm, map_texel_world / obj.world_units_per_mm);
-        const bool level_slot_free = int(op.levels.size()) < kMaxLevels;
-        for (int c = 0; c < 3; ++c) {
-            const double pixel_only = edge_error_of(model, c, 0.0);
-            double best = pixel_only, best_t = 0;
-            for (int i = 1; level_slot_free && i <= 50; ++i) {
-                const double t = model.unblurred[c] * i / 50.0, e = edge_error_of(model, c, t);
-                if (e < best) best = e, best_t = t;
-            }
-            if (pixel_only - best >= 0.005) {
-                op.texture_weight[c] = best_t;
-                op.unblurred_weight[c] -= best_t;
-            }
-            op.edge_error[c] = op.texture_weight[c] > 0 ? best : pixel_only;
+        // The unblurred Gaussians are drawn in the camera pass, each through its own edge-resolved
+        // shadow (shaders/common.glsl narrow_visibility): at a hard shadow edge their sum follows
+        // sum_k w_k Phi(d / sigma_k) but for the edge's placement in the shadow map (half a map texel).
+        for (int g = 0; g < int(profile->gaussians.size()); ++g)
+            if (unblurred[g] && profile->gaussians[g].weights != sss::Rgb{0, 0, 0})
+                op.narrow.push_back({std::sqrt(profile->gaussians[g].variance_mm2), profile->gaussians[g].weights});
+        // More than the shader holds: the narrowest two are merged (weights added, variance
+        // weight-averaged) until they fit; both are far below a texel.
+        while (op.narrow.size() > size_t(kMaxNarrow)) {
+            auto& a = op.narrow[0];
+            const auto& b = op.narrow[1];
+            const double wa = a.weight[0] + a.weight[1] + a.weight[2], wb = b.weight[0] + b.weight[1] + b.weight[2];
+            a.sigma_mm = std::sqrt((wa * a.sigma_mm * a.sigma_mm + wb * b.sigma_mm * b.sigma_mm) / std::max(wa + wb, 1e-30));
+            for (int c = 0; c < 3; ++c) a.weight[c] += b.weight[c];
+            op.narrow.erase(op.narrow.begin() + 1);
         }
-        if (op.uses_texture_weight())
-            op.notes.push_back("unblurred Gaussians: " + rgb_str(op.texture_weight) +
-                               " of their weight from the irradiance texture (a kernel ~1 texel wide), " +
-                               rgb_str(op.unblurred_weight) + " from the pixel (one-pixel shadow filter)");
+        const double map_texel_mm = map_texel_world / obj.world_units_per_mm;
+        for (auto& t : op.narrow) t.drawn_sigma_mm = drawn_narrow_sigma_mm(t.sigma_mm, map_texel_mm);
+        if (!op.narrow.empty() && map_texel_mm > 0)
+            op.narrow_steps = std::clamp(int(std::ceil(std::log2(3.0 * op.narrow.back().drawn_sigma_mm / map_texel_mm))), 1, 8);
+        op.edge_error = expected_edge_error(*profile, unblurred, map_texel_mm);
+        if (!op.narrow.empty())
+            op.notes.push_back("unblurred Gaussians (sigma " + fmt(op.narrow.front().sigma_mm) + " to " +
+                               fmt(op.narrow.back().sigma_mm) + " mm, weight " + rgb_str(op.unblurred_weight) +
+                               "): drawn at the pixel, each with its own edge-resolved shadow (edge placed within half a "
+                               "map texel, " + fmt(0.5 * map_texel_mm) + " mm; drawn widths " + fmt(op.narrow.front().drawn_sigma_mm) +
+                               " to " + fmt(op.narrow.back().drawn_sigma_mm) + " mm)");
         const double worst_edge = std::max({op.edge_error[0], op.edge_error[1], op.edge_error[2]});
         if (worst_edge > options.edge_error_budget) {
             double sigma_min = 1e30;
             for (int g = 0; g < int(profile->gaussians.size()); ++g)
                 if (unblurred[g]) sigma_min = std::min(sigma_min, std::sqrt(profile->gaussians[g].variance_mm2));
+            // Error ~ delta sum_k w_k phi(0) / sigma_k: the map texel that meets the budget.
+            const double scale = options.edge_error_budget / worst_edge;
             op.notes.push_back("expected error at a hard shadow edge " + rgb_str(op.edge_error) + " of the plateau exceeds the " +
-                               fmt(100 * options.edge_error_budget) + " % budget: Gaussians down to sigma " + fmt(sigma_min) +
-                               " mm are drawn from the pixel (one-pixel shadow filter, " + fmt(op.pixel_mm) +
-                               " mm) and the irradiance texture; blurring them needs a texel <= " + fmt(sigma_min) + " mm (irradiance >= " +
-                               std::to_string(ceil_pow2(N * op.texel_mm / sigma_min)) + "^2)");
+                               fmt(100 * options.edge_error_budget) + " % budget: the shadow map places the edge within " +
+                               fmt(0.5 * map_texel_mm) + " mm, against Gaussians down to sigma " + fmt(sigma_min) +
+                               " mm; a map texel of about " + fmt(map_texel_mm * scale) + " mm would meet it");
         }
 
         // Transmission through thin parts (issue 10): light entering the far face of a part thinner
@@ -899,7 +810,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         const size_t irradiance_at = first_blur_pass + (op.transmission() ? 1 : 0);
 
         // The irradiance texture only feeds the chain: without a blurred level it is not needed.
-        if (op.levels.empty() && !op.uses_texture_weight()) {
+        if (op.levels.empty()) {
             plan.left_out.push_back({"irradiance" + tag, "no Gaussian is wider than a texel: all diffuse light is "
                                                          "evaluated at the pixel"});
         } else {
@@ -959,7 +870,6 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             e.reads = shadow_reads;
             if (op.transmission()) e.reads.push_back(sampled(transmitted));
             for (int l = 0; l < int(op.levels.size()); ++l) e.reads.push_back(level_image(obj, l, op.levels[l].size));
-            if (op.uses_texture_weight()) e.reads.push_back(sampled(irradiance));
             e.writes = {color_target(color_image(exitance_name(obj), N, N))};
             e.why = "requested: diffuse exitance in texture space (energy checks, --dump-passes)";
             plan.passes.push_back(e);
@@ -977,7 +887,6 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         const Object& obj = scene.objects[op.object];
         const uint32_t N = op.irradiance_size;
         for (int l = 0; l < int(op.levels.size()); ++l) fin.reads.push_back(level_image(obj, l, op.levels[l].size));
-        if (op.uses_texture_weight()) fin.reads.push_back(color_image(irradiance_name(obj), N, N));
         if (op.transmission()) fin.reads.push_back(color_image(transmitted_name(obj), N, N));
     }
     const ResourceDesc hdr = color_image(hdr_name(), options.width, options.height);
@@ -1084,7 +993,11 @@ nlohmann::json FramePlan::to_json() const {
         j["objects"].push_back({{"object", op.object}, {"texture_space", op.texture_space},
                                 {"irradiance_size", op.irradiance_size}, {"texel_mm", op.texel_mm},
                                 {"pixel_mm", op.pixel_mm}, {"unblurred_weight", op.unblurred_weight},
-                                {"texture_weight", op.texture_weight},
+                                {"narrow_sigma_mm", [&] {
+                                     std::vector<double> v;
+                                     for (const auto& t : op.narrow) v.push_back(t.sigma_mm);
+                                     return v;
+                                 }()},
                                 {"transmission_lights", op.transmission_lights},
                                 {"expected_edge_error", op.edge_error},
                                 {"method", object_method_name(op.method)}, {"screen_rect", op.screen_rect},

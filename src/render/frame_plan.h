@@ -198,12 +198,20 @@ struct ObjectPlan {
     std::vector<PlannedLevel> levels;
     sss::Rgb unblurred_weight{0, 0, 0};  // weight of the irradiance itself (sub-texel Gaussians)
     sss::Rgb total_reflectance{1, 1, 1}; // sum of all weights (local diffuse uses it)
-    // Share of the unblurred Gaussians' weight taken from the irradiance texture itself (looked up
-    // bilinearly in the camera pass, a kernel one texel wide) instead of from the pixel; the rest
-    // stays in unblurred_weight (see make_frame_plan).
-    sss::Rgb texture_weight{0, 0, 0};
-    bool uses_texture_weight() const { return texture_weight[0] > 0 || texture_weight[1] > 0 || texture_weight[2] > 0; }
-    int camera_level_count() const { return int(levels.size()) + (uses_texture_weight() ? 1 : 0); }
+    // The unblurred Gaussians (those of unblurred_weight), narrowest first: the camera pass draws
+    // each with its own edge-resolved shadow (at most kMaxNarrow; the narrowest merged beyond).
+    struct NarrowTerm {
+        double sigma_mm = 0;
+        sss::Rgb weight{0, 0, 0};
+        // The width the camera pass draws it with: sqrt(sigma^2 + h^2/12), h the finest map texel
+        // (the edge's place in the map is uncertain by a uniform +-h/2; see expected_edge_error).
+        double drawn_sigma_mm = 0;
+    };
+    std::vector<NarrowTerm> narrow;
+    // Bisection steps of their edge search: until its bracket (R/2, R = 3 sigma of the widest)
+    // is below half a shadow-map texel, where the bilinear compare's ramp is linear.
+    int narrow_steps = 1;
+    int camera_level_count() const { return int(levels.size()); }
     double pixel_mm = 0;                 // surface width of a pixel at the object's distance
     // Expected largest error at a hard shadow edge, per channel, as a fraction of the plateau:
     // the unblurred Gaussians' share (expected_edge_error).
@@ -245,18 +253,18 @@ struct PlanState {
 // Error of the unblurred Gaussians at a straight, hard shadow edge, per channel, as a fraction of
 // the plateau W_c = sum_k w_kc. Physically the exitance across the edge is
 //   M(d) / W_c = sum_k w_kc Phi(d / sigma_k) / W_c          (all Gaussians; d: distance to the edge)
-// The blurred levels reproduce their terms. The unblurred ones, of total weight U_c, are drawn
-// from two estimates of the irradiance: the pixel's, whose shadow filter is a box one pixel wide,
-//   B_p(d) = clamp(d / pixel + 1/2, 0, 1),
-// and the irradiance texture's (weight T_c): each texel holds its own coverage (the irradiance
-// pass's one-texel shadow filter), read back by bilinear interpolation, T(d). For edges at 0°,
-// 30° and 45° to the (axis-aligned) pixels and texels and several placements of the texel grid,
-// each footprint seen through the 3 x 3 bilinear taps of the shadow filter on a map of texel
-// map_texel_mm (0: exact coverage):
-//   max | (U_c - T_c) B_p(d) + T_c T(d) - sum_{k unblurred} w_kc Phi(d / sigma_k) | / W_c.
-sss::Rgb expected_edge_error(const sss::DiffusionProfile& profile, const std::vector<bool>& unblurred, double pixel_mm,
-                             double texel_mm = 0, const sss::Rgb& texture_weight = {0, 0, 0},
-                             double map_texel_mm = 0);
+// The blurred levels reproduce their terms. The unblurred ones are drawn in the camera pass, each
+// with its own edge-resolved shadow, where d' is the distance to the edge as the shadow map places
+// it: its bilinear compares cross 1/2 halfway between the last occluded and the first lit texel
+// centre, so d' - d is uniform in [-delta, delta], delta = h/2 (h = map_texel_mm; 0: exact
+// visibility). Each is drawn as Phi(d' / s_k) with s_k^2 = sigma_k^2 + h^2/12 (the Gaussian
+// convolved with that uncertainty: for sigma_k << h the best guess is a ramp, not a step at d').
+// The error is the worst placement's,
+//   max_{d, u = +-delta} | sum_{k unblurred} w_kc (Phi((d + u) / s_k) - Phi(d / sigma_k)) | / W_c.
+sss::Rgb expected_edge_error(const sss::DiffusionProfile& profile, const std::vector<bool>& unblurred,
+                             double map_texel_mm);
+// s_k above.
+double drawn_narrow_sigma_mm(double sigma_mm, double map_texel_mm);
 
 // Screen radius in pixels of a world bounding sphere, and the texture-space irradiance size the
 // plan gives an object of that footprint (texels across, and the power of two it is rounded to).

@@ -7,6 +7,7 @@ namespace render {
 
 constexpr int kMaxLights = 4;   // MAX_LIGHTS
 constexpr int kMaxLevels = 8;   // MAX_LEVELS
+constexpr int kMaxNarrow = 4;   // MAX_NARROW: unblurred Gaussians with their own shadow (ObjectPlan::narrow)
 constexpr int kExitBins = 16;   // EXIT_BINS: exit-radiance table entries at mu_o = (j + 1/2)/16
 constexpr int kMaxTaps = 31;    // MAX_TAPS
 constexpr int kTransmitEntries = 64;  // TRANSMIT_ENTRIES: transmittance table entries per channel
@@ -43,6 +44,7 @@ struct alignas(16) ObjectBlock {
     glm::vec4 transmit_lights;         // per light: 1 when its transmission is planned
     glm::vec4 transmit_table[kTransmitEntries];  // rgb: T_c(j step_c) / R_c
     glm::vec4 area_weight;             // xy: 1 / typical mm per uv (u, v); zw: ObjectPlan::irradiance_area_exponent
+    glm::vec4 narrow_term[kMaxNarrow]; // rgb: weight, a: sigma (mm) of ObjectPlan::narrow
 };
 
 struct TapBlock {

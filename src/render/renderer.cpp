@@ -597,8 +597,8 @@ void Renderer::update_uniforms(const FramePlan& plan) {
         ob.area_weight = glm::vec4(stats_[oi].mm_per_uv_u > 0 ? float(1.0 / stats_[oi].mm_per_uv_u) : 0.0f,
                                    stats_[oi].mm_per_uv_v > 0 ? float(1.0 / stats_[oi].mm_per_uv_v) : 0.0f,
                                    op.irradiance_area_exponent[0], op.irradiance_area_exponent[1]);
-        // The unblurred Gaussians' share read from the irradiance texture: one more camera level.
-        if (op.uses_texture_weight()) ob.level_weight[op.levels.size()] = rgb4(op.texture_weight);
+        for (int k = 0; k < int(op.narrow.size()) && k < kMaxNarrow; ++k)
+            ob.narrow_term[k] = rgb4(op.narrow[k].weight, float(op.narrow[k].drawn_sigma_mm));
         ob.transmit_step = transmit_[oi].step;
         for (int l : op.transmission_lights) ob.transmit_lights[l] = 1.0f;
         for (int j = 0; j < kTransmitEntries; ++j) ob.transmit_table[j] = transmit_[oi].table[j];
@@ -626,11 +626,9 @@ VkDescriptorSet Renderer::object_set(const FramePlan& plan, const PlannedPass& p
     }
     const ObjectPlan& op = plan.objects[oi];
     const Object& obj = scene_.objects[oi];
-    // Camera levels: the blurred levels, then the irradiance itself (the unblurred share t).
+    // Camera levels: the blurred levels.
     for (int k = 0; k < kMaxLevels; ++k) {
-        const std::string name = !op.texture_space || k >= op.camera_level_count() ? std::string()
-                                 : k < int(op.levels.size())                      ? level_name(obj, k)
-                                                                                   : irradiance_name(obj);
+        const std::string name = !op.texture_space || k >= op.camera_level_count() ? std::string() : level_name(obj, k);
         gpu::write_image(ctx_, set, 7, k, declared(name) ? image(name).view() : P.black->view(), P.linear_border);
     }
     const std::string transmitted = transmitted_name(obj);
@@ -774,6 +772,9 @@ struct Renderer::PassRecording {
             sc.set(uint32_t(9 + l), it == sl.end() ? -1 : int(it - sl.begin()));
         }
         sc.set(13, transmission ? 1 : 0);
+        // The camera pass in texture space draws the unblurred Gaussians with their own shadows.
+        sc.set(15, texture_space ? int(std::min(plan.objects[oi].narrow.size(), size_t(kMaxNarrow))) : 0);
+        sc.set(16, plan.objects[oi].narrow_steps);
         return sc;
     }
     static std::string spec_key(const gpu::SpecializationConstants& sc) {

@@ -2,6 +2,7 @@
 // reproduce the texel kernel exactly, and the plan's level resolutions follow the error budget.
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -87,28 +88,48 @@ TEST(FramePlanBudget, LevelResolutionFollowsTheErrorBudget) {
     EXPECT_LT(normal.back(), tight.back());
 }
 
-// The plan's expected edge error against closed forms: no unblurred Gaussian costs nothing; an
-// unblurred Gaussian drawn as a step (pixel -> 0) errs by half its share just beside the edge
-// (|1 - Phi(0+)| = 1/2); with a one-pixel box of the Gaussian's own variance (p = sigma sqrt 12)
-// the error is the largest gap between that ramp and Phi, max_t |clamp(t/sqrt 12 + 1/2) - Phi(t)|.
+// The plan's expected edge error against its definition, by an independent brute-force scan. The
+// unblurred Gaussians are drawn with the edge as the shadow map places it, within delta = half a
+// map texel h of the true edge, each as Phi(d'/s), s^2 = sigma^2 + h^2/12: the error is
+// max over d and u = +-delta of |sum_k w_k (Phi((d + u)/s_k) - Phi(d/sigma_k))| / W. No unblurred
+// Gaussian, or exact visibility (no map), costs nothing; for sigma >> h it is ~ w delta phi(0)/sigma.
 TEST(FramePlanBudget, ExpectedEdgeErrorOfTheUnblurredGaussians) {
     sss::DiffusionProfile p;
     p.gaussians = {{0.01, {0.6, 0.2, 0.0}}, {4.0, {0.4, 0.8, 1.0}}};
-    const auto none = render::expected_edge_error(p, {false, false}, 0.1);
-    for (int c = 0; c < 3; ++c) EXPECT_EQ(none[c], 0.0);
-    const auto step = render::expected_edge_error(p, {true, false}, 1e-9);
-    // (the plan's d grid has 600 steps over +-6 sigma: its first point beside the edge is 0.02 sigma out)
-    EXPECT_NEAR(step[0], 0.5 * 0.6, 0.006);
-    EXPECT_NEAR(step[1], 0.5 * 0.2, 0.002);
-    EXPECT_EQ(step[2], 0.0);
-    double gap = 0;
-    for (int i = -40000; i <= 40000; ++i) {
-        const double t = i * 1e-4;
-        gap = std::max(gap, std::abs(std::clamp(t / std::sqrt(12.0) + 0.5, 0.0, 1.0) - 0.5 * std::erfc(-t / std::sqrt(2.0))));
+    const auto none = render::expected_edge_error(p, {false, false}, 0.05);
+    const auto exact = render::expected_edge_error(p, {true, false}, 0.0);
+    for (int c = 0; c < 3; ++c) {
+        EXPECT_EQ(none[c], 0.0);
+        EXPECT_EQ(exact[c], 0.0);
     }
-    const auto box = render::expected_edge_error(p, {true, false}, 0.1 * std::sqrt(12.0));
-    EXPECT_NEAR(box[0], 0.6 * gap, 2e-4);
-    EXPECT_GT(gap, 0.01);  // a box is not a Gaussian: the check can fail
+    auto Phi = [](double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); };
+    auto scan = [&](const std::vector<std::pair<double, double>>& terms, double h) {  // (sigma, share)
+        double worst = 0;
+        for (double u : {-0.5 * h, 0.5 * h})
+            for (int i = -40000; i <= 40000; ++i) {
+                const double d = i * 2.5e-5;
+                double sum = 0;
+                for (const auto& [sigma, w] : terms)
+                    sum += w * (Phi((d + u) / std::sqrt(sigma * sigma + h * h / 12)) - Phi(d / sigma));
+                worst = std::max(worst, std::abs(sum));
+            }
+        return worst;
+    };
+    for (double h : {0.01, 0.05, 0.4}) {
+        const auto e = render::expected_edge_error(p, {true, false}, h);
+        const double one = scan({{0.1, 1.0}}, h);
+        EXPECT_NEAR(e[0], 0.6 * one, 2e-3 * one) << "map texel " << h;
+        EXPECT_NEAR(e[1], 0.2 * one, 2e-3 * one) << "map texel " << h;
+        EXPECT_EQ(e[2], 0.0);
+        EXPECT_DOUBLE_EQ(render::drawn_narrow_sigma_mm(0.1, h), std::sqrt(0.01 + h * h / 12));
+    }
+    // sigma >> h: the first-order shift, w (h/2) phi(0) / sigma.
+    const auto small = render::expected_edge_error(p, {true, false}, 0.002);
+    EXPECT_NEAR(small[0], 0.6 * 0.001 / (0.1 * std::sqrt(2 * std::numbers::pi)), 2e-5);
+    // Two unblurred Gaussians.
+    p.gaussians = {{0.0025, {0.5, 0.5, 0.5}}, {0.04, {0.5, 0.5, 0.5}}};
+    const auto two = render::expected_edge_error(p, {true, true}, 0.1);
+    EXPECT_NEAR(two[0], scan({{0.05, 0.5}, {0.2, 0.5}}, 0.1), 1e-3);
     // The default scene at 1280x720 states its expected edge error and it is the same number.
     const auto scene = scene::default_scene();
     render::RenderOptions o;

@@ -85,11 +85,17 @@ TEST_F(GpuTest, SubTexelGaussianIsNotBlurredAndItsWeightJoinsTheUnblurredTerms) 
             ++blurred;
         }
     }
-    // Their weight is drawn from the pixel and (a share the plan picks) the irradiance texture.
+    // Their weight is drawn at the pixel, each Gaussian with its own shadow (ObjectPlan::narrow).
+    sss::Rgb narrow_sum{0, 0, 0};
+    for (const auto& t : op.narrow)
+        for (int c = 0; c < 3; ++c) narrow_sum[c] += t.weight[c];
     for (int c = 0; c < 3; ++c) {
-        EXPECT_NEAR(op.unblurred_weight[c] + op.texture_weight[c], expected[c], 1e-12);
-        EXPECT_GE(op.texture_weight[c], 0.0);
-        EXPECT_GE(op.unblurred_weight[c], -1e-12);
+        EXPECT_NEAR(op.unblurred_weight[c], expected[c], 1e-12);
+        EXPECT_NEAR(narrow_sum[c], expected[c], 1e-12);
+    }
+    for (size_t k = 0; k < op.narrow.size(); ++k) {
+        EXPECT_LT(op.narrow[k].sigma_mm, op.texel_mm);
+        if (k) EXPECT_GE(op.narrow[k].sigma_mm, op.narrow[k - 1].sigma_mm);
     }
     EXPECT_EQ(int(op.levels.size()), blurred);
     for (const auto& lv : op.levels) EXPECT_NE(lv.gaussian, 0);

@@ -211,8 +211,10 @@ TEST_F(GpuTest, ShadowEdgeAt30DegreesHasNoRippleAfterTheBlur) {
 
 TEST_F(GpuTest, ShadowEdgeAt30DegreesWithSkinKeepsItsPlace) {
     // GPU Gems 3 skin: 99 % of blue is in Gaussians of 0.08 and 0.22 mm, narrower than a texel,
-    // so its edge is drawn in the camera pass from a 0.073 mm shadow map whose staircase no
-    // footprint filter can remove (see the report of issue 8): the ripple is printed, not bounded.
+    // drawn in the camera pass from a 0.073 mm shadow map (texel/sigma 0.9), whose staircase the
+    // edge-resolved shadow averages over 3 map texels along the edge only: the ripple is printed,
+    // not bounded: 4.2 / 8.9 / 11.5 % of the plateau (5.6 / 12.7 / 15.6 % with the one-pixel
+    // footprint filter before).
     check_shadow_edge(gpugems3_profile(), "GPU Gems 3 skin");
 }
 
@@ -250,20 +252,20 @@ namespace {
 
 // Largest |response - erf sum| within ±3 sigma_max, per channel, for a shadow edge at `edge_deg`
 // to the u axis, in a 1280x720 frame at the irradiance size the plan picks (slab 100 mm high in
-// the frame: pixel 0.139 mm), with a 4096^2 shadow map (texel 0.036 mm at the slab). Also the
-// error the plan expects (--explain).
+// the frame: pixel 0.139 mm), with a shadow map of `map_size`^2 (texel 0.038 mm at the slab at
+// 4096^2, 0.019 mm at 8192^2). Also the error the plan expects (--explain).
 std::array<double, 3> physical_edge_error(const sss::DiffusionProfile& profile, double edge_deg, const char* name,
-                                          sss::Rgb& expected) {
+                                          sss::Rgb& expected, int map_size) {
     render::ObjectPlan op;
-    const EdgeView view{1280, 720, 100.0f, 4096};
+    const EdgeView view{1280, 720, 100.0f, map_size};
     const auto e = shadow_edge(profile, edge_deg, 0.0, glm::vec3(0.0f), view, &op);
     expected = op.edge_error;
     std::array<double, 3> err{0, 0, 0};
     for (const auto& s : e.samples)
         for (int c = 0; c < 3; ++c) err[c] = std::max(err[c], std::abs(s.s[c] - s.phys[c]));
-    std::printf("%s, edge at %.0f deg, irradiance %u^2 (texel %.3f mm, pixel %.3f mm, unblurred weight (%.3f, %.3f, %.3f)): "
+    std::printf("%s, edge at %.0f deg, %d^2 shadow map, irradiance %u^2 (texel %.3f mm, pixel %.3f mm, unblurred weight (%.3f, %.3f, %.3f)): "
                 "max |response - erf sum| = (%.4f, %.4f, %.4f), plan expects (%.4f, %.4f, %.4f), ripple (%.4f, %.4f, %.4f)\n",
-                name, edge_deg, op.irradiance_size, op.texel_mm, op.pixel_mm, op.unblurred_weight[0],
+                name, edge_deg, map_size, op.irradiance_size, op.texel_mm, op.pixel_mm, op.unblurred_weight[0],
                 op.unblurred_weight[1], op.unblurred_weight[2], err[0], err[1], err[2], expected[0], expected[1],
                 expected[2], ripple(e.samples, 0), ripple(e.samples, 1), ripple(e.samples, 2));
     return err;
@@ -279,27 +281,30 @@ sss::DiffusionProfile narrowest_01mm_profile() {
 
 }  // namespace
 
-// Issue 8 asks for 3 % of the plateau here. That does not hold yet for skin: the Gaussians
-// narrower than a texel are drawn from the pixel (one-pixel shadow filter) and the irradiance
-// texture (about one texel wide), not diffused at their own widths (measured up to 4.3 / 10.4 /
-// 12.8 % for GPU Gems 3; 8.3 / 21.5 / 25.9 % from the pixel alone). What is checked: the frame errs no
-// more than the plan states in --explain, so the statement can be relied on, and a profile the
-// plan blurs whole (sigma 1-4 mm) is within the 3 %.
+// Issue 8: within 3 % of the plateau of the physical response, per channel, at the plan's size.
+// The Gaussians narrower than a texel are drawn at the pixel, each through its own edge-resolved
+// shadow (common.glsl narrow_visibility), so what is left is where the shadow map places the edge:
+// within half a map texel. GPU Gems 3 skin puts 65 % of blue in a Gaussian of 0.08 mm, whose
+// response moves by 2.8 % of the plateau per 0.01 mm: at 4096^2 (texel 0.038 mm) the worst
+// placement costs 7.5 % (the plan says so) and this slab's measures 3.0 % (0 deg) to 3.9 % (30
+// deg); an 8192^2 map keeps it within 3 %. So: 8192^2, 3 %; and the plan's figure is an upper
+// bound at both sizes (plus 1.5 % for the blurred levels' shadow filter, which it does not model:
+// sigma 1-4 mm, all blurred, measures 0.6-0.8 %).
 TEST_F(GpuTest, ShadowEdgesAgainstThePhysicalErfSumAtThePlansSize) {
     for (const auto& [profile, name] : {std::pair{gpugems3_profile(), "GPU Gems 3"},
                                         std::pair{narrowest_01mm_profile(), "narrowest 0.1 mm"},
                                         std::pair{test_profile(), "sigma 1-4 mm"}})
         for (double deg : {0.0, 90.0, 30.0, 45.0}) {
             sss::Rgb expected;
-            const auto err = physical_edge_error(profile, deg, name, expected);
+            const auto err = physical_edge_error(profile, deg, name, expected, 8192);
             for (int c = 0; c < 3; ++c) {
-                // The plan's figure is its worst case over edges at 0, 30 and 45° and eight
-                // placements of the texel grid (frame_plan.cpp edge_model): an upper bound, with
-                // 1.5 % of the plateau for the placements it does not sample.
+                EXPECT_LT(err[c], 0.03) << name << ", edge at " << deg << " deg, channel " << c;
                 EXPECT_LT(err[c], expected[c] + 0.015) << name << ", edge at " << deg << " deg, channel " << c;
-                if (expected[c] == 0) {
-                    EXPECT_LT(err[c], 0.03) << name << ", edge at " << deg << " deg, channel " << c;
-                }
             }
         }
+    for (double deg : {0.0, 30.0, 45.0}) {
+        sss::Rgb expected;
+        const auto err = physical_edge_error(gpugems3_profile(), deg, "GPU Gems 3", expected, 4096);
+        for (int c = 0; c < 3; ++c) EXPECT_LT(err[c], expected[c] + 0.015) << "4096^2 map, edge at " << deg << " deg, channel " << c;
+    }
 }
