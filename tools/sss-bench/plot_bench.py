@@ -3,7 +3,8 @@
 channel, object interior pixels) against the time per frame, log-log, one panel per scene.
 
 Left column: the GPU methods (ms per frame, GPU timestamps), one colour per method, each method's
-own Pareto front as a line, the front over all GPU methods marked with black rings. Right column:
+own Pareto front as a line, the front over all GPU methods marked with black rings and numbered,
+its settings listed in the panel. Right column:
 the CPU references against each other (ms per reference run on the CPU).
 
 usage: plot_bench.py results.json out.png [--scenes a,b]
@@ -81,8 +82,14 @@ def main():
         if front:
             ax_gpu.scatter([p[0] for p in front], [p[1] for p in front], s=60, facecolors="none", edgecolors="k",
                            label="Pareto front")
-            for p in front:
-                ax_gpu.annotate(p[2], (p[0], p[1]), fontsize=6, xytext=(3, 3), textcoords="offset points")
+            # Numbers at the points and the settings listed in a box: full labels next to the
+            # points overlapped each other and pushed the layout out of the figure.
+            for n, p in enumerate(front, 1):
+                ax_gpu.annotate(str(n), (p[0], p[1]), fontsize=7, xytext=(3, 3), textcoords="offset points")
+            ax_gpu.text(0.99, 0.02, "\n".join("%d  %s (%.3g ms, %.3g %%)" % (n, p[2], p[0], 100 * p[1])
+                                               for n, p in enumerate(front, 1)),
+                        transform=ax_gpu.transAxes, ha="right", va="bottom", fontsize=6,
+                        bbox=dict(facecolor="white", edgecolor="0.7", alpha=0.85))
         for budget in (0.01, 0.02, 0.05):
             ax_gpu.axhline(budget, color="0.6", lw=0.6, ls=":")
         log_axes(ax_gpu)
@@ -90,7 +97,7 @@ def main():
         ax_gpu.set_ylabel("relative RMS vs brute (worst channel)")
         ax_gpu.set_title("%s: GPU settings, %dx%d" % (sc, res["width"], res["height"]))
         if methods:
-            ax_gpu.legend(fontsize=7)
+            ax_gpu.legend(fontsize=7, loc="upper right")
         ax_gpu.grid(True, which="both", alpha=0.2)
 
         cpu = [r for r in rows if r["scene"] == sc and r["device"] == "cpu" and usable(r)]
