@@ -200,14 +200,28 @@ float shadow_tap(int slot, vec4 c) {
     return texture(shadow_maps[slot], vec3(c.xy * 0.5 + 0.5, min(c.z, 1.0)));
 }
 
-// Where the 1/2 crossing of V(c0 + cn t) lies (t in units of R) in [-1, 1], searched from t = 0
+// Taps on the plane through P perpendicular to Ngeom, offset o in units of R, in light clip space
+// (affine in the world position): c0 + cT o.x + cB o.y, moved towards the light by cK |o|^2. That
+// last term keeps a curved surface from shadowing its own taps: a convex surface of radius rho
+// lies r^2 / (2 rho) below its tangent plane at distance r, which near the terminator the light
+// ray to a tap crosses; with rho = kMinCurvatureRadiusMm the tap is moved by r^2 / (2 rho cos)
+// (on the head scan at 640x360, R = 4.2 mm: without it a dark jagged line ran along the nose).
+const float kMinCurvatureRadiusMm = 4.0;
+struct TapFrame {
+    vec4 c0, cT, cB, cK;
+};
+float plane_tap(int slot, TapFrame f, vec2 o) {
+    return shadow_tap(slot, f.c0 + f.cT * o.x + f.cB * o.y + f.cK * dot(o, o));
+}
+
+// Where the 1/2 crossing of V(o0 + n t) lies (t in units of R) in [-1, 1], searched from t = 0
 // outwards over 5 samples R/2 apart (the centre's value given), then placed by NARROW_STEPS
 // bisection steps (the plan's count: until the bracket is below half a map texel, where the
 // bilinear compare's ramp is linear) and a linear interpolation. rising: +1 where V grows with t.
 // False where no sample pair brackets 1/2.
-bool edge_crossing(int slot, vec4 c0, vec4 cn, float centre, out float t_star, out float rising) {
-    float v0 = shadow_tap(slot, c0 - cn), v1 = shadow_tap(slot, c0 - cn * 0.5), v2 = centre;
-    float v3 = shadow_tap(slot, c0 + cn * 0.5), v4 = shadow_tap(slot, c0 + cn);
+bool edge_crossing(int slot, TapFrame f, vec2 o0, vec2 n, float centre, out float t_star, out float rising) {
+    float v0 = plane_tap(slot, f, o0 - n), v1 = plane_tap(slot, f, o0 - n * 0.5), v2 = centre;
+    float v3 = plane_tap(slot, f, o0 + n * 0.5), v4 = plane_tap(slot, f, o0 + n);
     // nearest bracket to the centre: [0, 1/2], [-1/2, 0], then [1/2, 1], [-1, -1/2] (selects, no
     // dynamically indexed array: llvmpipe spills those to memory)
     bool b2 = (v2 - 0.5) * (v3 - 0.5) <= 0.0 && v2 != v3, b1 = (v1 - 0.5) * (v2 - 0.5) <= 0.0 && v1 != v2;
@@ -218,7 +232,7 @@ bool edge_crossing(int slot, vec4 c0, vec4 cn, float centre, out float t_star, o
     float tb = ta + 0.5;
     rising = vb > va ? 1.0 : -1.0;
     for (int s = 0; s < NARROW_STEPS; ++s) {
-        float tm = 0.5 * (ta + tb), vm = shadow_tap(slot, c0 + cn * tm);
+        float tm = 0.5 * (ta + tb), vm = plane_tap(slot, f, o0 + n * tm);
         bool lower = (vm - 0.5) * (va - 0.5) > 0.0;
         ta = lower ? tm : ta, va = lower ? vm : va;
         tb = lower ? tb : tm, vb = lower ? vb : vm;
@@ -227,15 +241,15 @@ bool edge_crossing(int slot, vec4 c0, vec4 cn, float centre, out float t_star, o
     return b0 || b1 || b2 || b3;
 }
 
-// The crossing of 1/2 along c0 + cn t near a known one, t0 +- w (both in units of R): the two ends,
+// The crossing of 1/2 along o0 + n t near a known one, t0 +- w (both in units of R): the two ends,
 // then 3 bisection steps (w is 1.5 map texels: the bracket ends below half a texel) and a linear
 // interpolation. Without a bracket there t0 itself.
-float edge_crossing_near(int slot, vec4 c0, vec4 cn, float t0, float w) {
+float edge_crossing_near(int slot, TapFrame f, vec2 o0, vec2 n, float t0, float w) {
     float ta = t0 - w, tb = t0 + w;
-    float va = shadow_tap(slot, c0 + cn * ta), vb = shadow_tap(slot, c0 + cn * tb);
+    float va = plane_tap(slot, f, o0 + n * ta), vb = plane_tap(slot, f, o0 + n * tb);
     bool bracketed = (va - 0.5) * (vb - 0.5) <= 0.0 && va != vb;
     for (int s = 0; s < 3; ++s) {
-        float tm = 0.5 * (ta + tb), vm = shadow_tap(slot, c0 + cn * tm);
+        float tm = 0.5 * (ta + tb), vm = plane_tap(slot, f, o0 + n * tm);
         bool lower = (vm - 0.5) * (va - 0.5) > 0.0;
         ta = lower ? tm : ta, va = lower ? vm : va;
         tb = lower ? tb : tm, vb = lower ? vb : vm;
@@ -271,7 +285,7 @@ float edge_crossing_near(int slot, vec4 c0, vec4 cn, float t0, float w) {
 //     three: 3.8 %.
 // Where the line does not cross (a corner, a strip narrower than R) V_k is the centre's value.
 // Taps lie on the plane through P perpendicular to Ngeom and are moved towards the light as in
-// shadow_visibility (acne). Every tap is unconditional: llvmpipe runs both sides of a branch (and
+// shadow_visibility (acne), and for curvature (plane_tap). Every tap is unconditional: llvmpipe runs both sides of a branch (and
 // a loop's first pass, and code after a discard) for all lanes, so a skipped path saves nothing
 // there; so do dynamically indexed arrays, which it spills to memory.
 void narrow_visibility(int i, vec3 P, vec3 Ngeom, out float vis[MAX_NARROW]) {
@@ -287,27 +301,29 @@ void narrow_visibility(int i, vec3 P, vec3 Ngeom, out float vis[MAX_NARROW]) {
     vec3 B = cross(Ngeom, T);
     float mm = object.misc.x;  // mm per world unit
     float R = 3.0 * object.narrow_term[NARROW_COUNT - 1].a / mm;
-    vec4 c0 = light.shadow_matrix * vec4(P + L * texel * (0.5 + 1.5 * tan_t), 1.0);
-    vec4 cT = light.shadow_matrix * vec4(T * R, 0.0), cB = light.shadow_matrix * vec4(B * R, 0.0);
+    TapFrame f;
+    f.c0 = light.shadow_matrix * vec4(P + L * texel * (0.5 + 1.5 * tan_t), 1.0);
+    f.cT = light.shadow_matrix * vec4(T * R, 0.0);
+    f.cB = light.shadow_matrix * vec4(B * R, 0.0);
+    f.cK = light.shadow_matrix * vec4(L * (R * R * mm / (2.0 * kMinCurvatureRadiusMm * cos_t)), 0.0);
     // 1. probe
     float lo = 1.0, hi = 0.0, centre = 0.0;
     vec2 moment = vec2(0.0);
     for (int b = -1; b <= 1; ++b)
         for (int a = -1; a <= 1; ++a) {
-            float v = shadow_tap(slot, c0 + cT * float(a) + cB * float(b));
+            float v = plane_tap(slot, f, vec2(a, b));
             lo = min(lo, v), hi = max(hi, v);
             moment += v * vec2(a, b);
             if (a == 0 && b == 0) centre = v;
         }
     // 2. along n0
     vec2 n0 = length(moment) > 1e-4 ? normalize(moment) : vec2(1.0, 0.0), e0 = vec2(-n0.y, n0.x);
-    vec4 cn = cT * n0.x + cB * n0.y, ce = cT * e0.x + cB * e0.y;
     float t_star, rising;
-    bool crossed = edge_crossing(slot, c0, cn, centre, t_star, rising);
+    bool crossed = edge_crossing(slot, f, vec2(0.0), n0, centre, t_star, rising);
     // 2b. the same along the lines one map texel either side
     float h = texel / R;  // one map texel, units of R
-    float t_minus = edge_crossing_near(slot, c0 - ce * h, cn, t_star, 1.5 * h);
-    float t_plus = edge_crossing_near(slot, c0 + ce * h, cn, t_star, 1.5 * h);
+    float t_minus = edge_crossing_near(slot, f, -e0 * h, n0, t_star, 1.5 * h);
+    float t_plus = edge_crossing_near(slot, f, e0 * h, n0, t_star, 1.5 * h);
     // 3. per Gaussian, the three slices weighted by the Gaussian along the edge
     bool edge = hi - lo >= 1e-3 && crossed;
     for (int k = 0; k < NARROW_COUNT; ++k) {
