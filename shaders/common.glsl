@@ -214,6 +214,19 @@ float plane_tap(int slot, TapFrame f, vec2 o) {
     return shadow_tap(slot, f.c0 + f.cT * o.x + f.cB * o.y + f.cK * dot(o, o));
 }
 
+// The crossing of 1/2 inside a bracket [ta, tb] (values va, vb on either side of 1/2) along
+// o0 + n t: `steps` bisection steps, then a linear interpolation (the bilinear compare's ramp is
+// linear within a map texel).
+float bisect_crossing(int slot, TapFrame f, vec2 o0, vec2 n, float ta, float tb, float va, float vb, int steps) {
+    for (int s = 0; s < steps; ++s) {
+        float tm = 0.5 * (ta + tb), vm = plane_tap(slot, f, o0 + n * tm);
+        bool lower = (vm - 0.5) * (va - 0.5) > 0.0;
+        ta = lower ? tm : ta, va = lower ? vm : va;
+        tb = lower ? tb : tm, vb = lower ? vb : vm;
+    }
+    return abs(vb - va) > 1e-6 ? ta + (0.5 - va) / (vb - va) * (tb - ta) : 0.5 * (ta + tb);
+}
+
 // Where the 1/2 crossing of V(o0 + n t) lies (t in units of R) in [-1, 1], searched from t = 0
 // outwards over 5 samples R/2 apart (the centre's value given), then placed by NARROW_STEPS
 // bisection steps (the plan's count: until the bracket is below half a map texel, where the
@@ -231,13 +244,7 @@ bool edge_crossing(int slot, TapFrame f, vec2 o0, vec2 n, float centre, out floa
     float vb = b2 ? v3 : b1 ? v2 : b3 ? v4 : v1;
     float tb = ta + 0.5;
     rising = vb > va ? 1.0 : -1.0;
-    for (int s = 0; s < NARROW_STEPS; ++s) {
-        float tm = 0.5 * (ta + tb), vm = plane_tap(slot, f, o0 + n * tm);
-        bool lower = (vm - 0.5) * (va - 0.5) > 0.0;
-        ta = lower ? tm : ta, va = lower ? vm : va;
-        tb = lower ? tb : tm, vb = lower ? vb : vm;
-    }
-    t_star = abs(vb - va) > 1e-6 ? ta + (0.5 - va) / (vb - va) * (tb - ta) : 0.5 * (ta + tb);
+    t_star = bisect_crossing(slot, f, o0, n, ta, tb, va, vb, NARROW_STEPS);
     return b0 || b1 || b2 || b3;
 }
 
@@ -248,14 +255,7 @@ float edge_crossing_near(int slot, TapFrame f, vec2 o0, vec2 n, float t0, float 
     float ta = t0 - w, tb = t0 + w;
     float va = plane_tap(slot, f, o0 + n * ta), vb = plane_tap(slot, f, o0 + n * tb);
     bool bracketed = (va - 0.5) * (vb - 0.5) <= 0.0 && va != vb;
-    for (int s = 0; s < 3; ++s) {
-        float tm = 0.5 * (ta + tb), vm = plane_tap(slot, f, o0 + n * tm);
-        bool lower = (vm - 0.5) * (va - 0.5) > 0.0;
-        ta = lower ? tm : ta, va = lower ? vm : va;
-        tb = lower ? tb : tm, vb = lower ? vb : vm;
-    }
-    float t = abs(vb - va) > 1e-6 ? ta + (0.5 - va) / (vb - va) * (tb - ta) : 0.5 * (ta + tb);
-    return bracketed ? t : t0;
+    return bracketed ? bisect_crossing(slot, f, o0, n, ta, tb, va, vb, 3) : t0;
 }
 
 // Visibility of light i for each unblurred Gaussian k: the light's shadow on the surface convolved
