@@ -1,8 +1,9 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // Camera pass of a frame with screen-space objects (issue 9): four targets. A screen-space
-// object writes only its specular layer into HDR (never blurred), and into the other targets what
-// the screen-space chain and its composite need:
+// object writes only its specular layer (never blurred) and its sub-pixel Gaussians' diffuse light
+// (edge-resolved shadows, narrow_exitance) into HDR, and into the other targets what the
+// screen-space chain and its composite need:
 //   1: E(x) times the pre-scatter albedo, alpha 1 (the coverage that every blur renormalises by),
 //   2: the exit factor post_scatter_albedo(x) * L/M(cos theta_o) (1/sr), so radiance = exit * M,
 //   3: depth along the view axis (mm), object index + 1, surface mm per pixel along x and y
@@ -30,7 +31,12 @@ void main() {
     if (SCREEN_OBJECT != 0) {
         out_irradiance = vec4(pre_scatter_albedo(in_uv) * transmitted_irradiance(in_world, N, Ng, s), 1.0);
         out_exit = vec4(post_scatter_albedo(in_uv) * diffuse_radiance(vec3(1.0), dot(N, V), s), 1.0);
-        out_color = vec4(specular, 1.0);
+        // The sub-pixel Gaussians with their edge-resolved shadows (as in texture space); the
+        // composite adds the blurred levels.
+        vec3 unblurred = NARROW_COUNT > 0 ? post_scatter_albedo(in_uv) * diffuse_radiance(pre_scatter_albedo(in_uv) *
+                                                narrow_exitance(in_world, N, Ng, s), dot(N, V), s)
+                                          : vec3(0.0);
+        out_color = vec4(specular + unblurred, 1.0);
     } else {
         out_irradiance = vec4(0.0);
         out_exit = vec4(0.0);

@@ -139,8 +139,52 @@ std::optional<PlannedLevel> chain_level(FramePlan& plan, ObjectPlan& op, const s
     return lv;
 }
 
+// The unblurred Gaussians (`unblurred`: narrower than a texel, or than a pixel in screen space) as
+// the camera pass draws them, and what they cost at a hard shadow edge (--explain).
+void plan_narrow_terms(const sss::DiffusionProfile& profile, const std::vector<bool>& unblurred, double map_texel_mm,
+                       const RenderOptions& options, ObjectPlan& op) {
+    // The unblurred Gaussians are drawn in the camera pass, each through its own edge-resolved
+    // shadow (shaders/common.glsl narrow_visibility): at a hard shadow edge their sum follows
+    // sum_k w_k Phi(d / sigma_k) but for the edge's placement in the shadow map (half a map texel).
+    for (int g = 0; g < int(profile.gaussians.size()); ++g)
+        if (unblurred[g] && profile.gaussians[g].weights != sss::Rgb{0, 0, 0})
+            op.narrow.push_back({std::sqrt(profile.gaussians[g].variance_mm2), profile.gaussians[g].weights});
+    // More than the shader holds: the narrowest two are merged (weights added, variance
+    // weight-averaged) until they fit; both are far below a texel.
+    while (op.narrow.size() > size_t(kMaxNarrow)) {
+        auto& a = op.narrow[0];
+        const auto& b = op.narrow[1];
+        const double wa = a.weight[0] + a.weight[1] + a.weight[2], wb = b.weight[0] + b.weight[1] + b.weight[2];
+        a.sigma_mm = std::sqrt((wa * a.sigma_mm * a.sigma_mm + wb * b.sigma_mm * b.sigma_mm) / std::max(wa + wb, 1e-30));
+        for (int c = 0; c < 3; ++c) a.weight[c] += b.weight[c];
+        op.narrow.erase(op.narrow.begin() + 1);
+    }
+    for (auto& t : op.narrow) t.drawn_sigma_mm = drawn_narrow_sigma_mm(t.sigma_mm, map_texel_mm);
+    if (!op.narrow.empty() && map_texel_mm > 0)
+        op.narrow_steps = std::clamp(int(std::ceil(std::log2(3.0 * op.narrow.back().drawn_sigma_mm / map_texel_mm))), 1, 8);
+    op.edge_error = expected_edge_error(profile, unblurred, map_texel_mm);
+    if (!op.narrow.empty())
+        op.notes.push_back("unblurred Gaussians (sigma " + fmt(op.narrow.front().sigma_mm) + " to " +
+                           fmt(op.narrow.back().sigma_mm) + " mm, weight " + rgb_str(op.unblurred_weight) +
+                           "): drawn at the pixel, each with its own edge-resolved shadow (edge placed within half a "
+                           "map texel, " + fmt(0.5 * map_texel_mm) + " mm; drawn widths " + fmt(op.narrow.front().drawn_sigma_mm) +
+                           " to " + fmt(op.narrow.back().drawn_sigma_mm) + " mm)");
+    const double worst_edge = std::max({op.edge_error[0], op.edge_error[1], op.edge_error[2]});
+    if (worst_edge > options.edge_error_budget) {
+        double sigma_min = 1e30;
+        for (int g = 0; g < int(profile.gaussians.size()); ++g)
+            if (unblurred[g]) sigma_min = std::min(sigma_min, std::sqrt(profile.gaussians[g].variance_mm2));
+        // Error ~ delta sum_k w_k phi(0) / sigma_k: the map texel that meets the budget.
+        const double scale = options.edge_error_budget / worst_edge;
+        op.notes.push_back("expected error at a hard shadow edge " + rgb_str(op.edge_error) + " of the plateau exceeds the " +
+                           fmt(100 * options.edge_error_budget) + " % budget: the shadow map places the edge within " +
+                           fmt(0.5 * map_texel_mm) + " mm, against Gaussians down to sigma " + fmt(sigma_min) +
+                           " mm; a map texel of about " + fmt(map_texel_mm * scale) + " mm would meet it");
+    }
+}
+
 void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBounds& bounds, const RenderOptions& options,
-                        int oi, ObjectPlan& op, FramePlan& plan, std::vector<PlannedPass>& passes) {
+                        int oi, double map_texel_mm, ObjectPlan& op, FramePlan& plan, std::vector<PlannedPass>& passes) {
     const Object& obj = scene.objects[oi];
     const auto& profile = *obj.material.profile;
     const std::string tag = "[" + obj.name + "]";
@@ -162,7 +206,9 @@ void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBo
         return;
     }
     double prev_var = 0;
+    std::vector<bool> unblurred(profile.gaussians.size(), false);
     for (int g = 0; g < int(profile.gaussians.size()); ++g) {
+        unblurred[g] = std::sqrt(profile.gaussians[g].variance_mm2) < op.pixel_mm;
         std::optional<PlannedLevel> next = chain_level(plan, op, profile, g, prev_var, op.pixel_mm, "pixel", "screen-blur" + tag);
         if (!next) continue;
         PlannedLevel& lv = *next;
@@ -216,6 +262,9 @@ void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBo
         op.levels.push_back(lv);
         prev_var = term.variance_mm2;
     }
+    // The sub-pixel Gaussians as in texture space: drawn by the camera pass, each through its own
+    // edge-resolved shadow, into the object's HDR pixels (the composite adds only the levels).
+    plan_narrow_terms(profile, unblurred, map_texel_mm, options, op);
     PlannedPass c{PassKind::ScreenComposite, "screen-composite" + tag};
     c.object = oi;
     c.width = options.width;
@@ -226,8 +275,10 @@ void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBo
                sampled(image_of(kScreenDepth, ImageFormat::Rgba32f, W, H))};
     for (int l = 0; l < int(op.levels.size()); ++l) c.reads.push_back(sampled(color_image(screen_level_name(l), W, H)));
     c.writes = {color_target(color_image(hdr_name(), W, H))};  // loaded: the composite adds to it
-    c.why = "adds the diffuse radiance (unblurred " + rgb_str(op.unblurred_weight) + " + " +
-            std::to_string(op.levels.size()) + " blurred levels) times the exit factor to the object's pixels";
+    c.why = "adds the diffuse radiance of the " + std::to_string(op.levels.size()) +
+            " blurred levels times the exit factor to the object's pixels" +
+            (op.narrow.empty() ? " (and of the unblurred term, weight " + rgb_str(op.unblurred_weight) + ")"
+                               : " (the camera pass drew the unblurred term, weight " + rgb_str(op.unblurred_weight) + ")");
     passes.push_back(c);
     op.notes.push_back("screen space: pixel " + fmt(op.pixel_mm) + " mm, " + std::to_string(op.levels.size()) +
                        " blurred levels over " + std::to_string(rect[2]) + "x" + std::to_string(rect[3]) +
@@ -517,7 +568,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         }
         if (profile && chosen == ObjectMethod::ScreenSpace) {
             op.method = ObjectMethod::ScreenSpace;
-            plan_screen_object(scene, st, bounds, options, oi, op, plan, screen_passes);
+            plan_screen_object(scene, st, bounds, options, oi, map_texel_world / obj.world_units_per_mm, op, plan, screen_passes);
             plan.objects.push_back(op);
             continue;
         }
@@ -711,45 +762,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         // The chain's textures carry the row weight s_b^(-1/2) of the second blur axis from the
         // irradiance pass on (the area weights above); without a blurred level there is none.
         if (!op.levels.empty()) op.irradiance_area_exponent[second_axis] = -0.5f;
-        // The unblurred Gaussians are drawn in the camera pass, each through its own edge-resolved
-        // shadow (shaders/common.glsl narrow_visibility): at a hard shadow edge their sum follows
-        // sum_k w_k Phi(d / sigma_k) but for the edge's placement in the shadow map (half a map texel).
-        for (int g = 0; g < int(profile->gaussians.size()); ++g)
-            if (unblurred[g] && profile->gaussians[g].weights != sss::Rgb{0, 0, 0})
-                op.narrow.push_back({std::sqrt(profile->gaussians[g].variance_mm2), profile->gaussians[g].weights});
-        // More than the shader holds: the narrowest two are merged (weights added, variance
-        // weight-averaged) until they fit; both are far below a texel.
-        while (op.narrow.size() > size_t(kMaxNarrow)) {
-            auto& a = op.narrow[0];
-            const auto& b = op.narrow[1];
-            const double wa = a.weight[0] + a.weight[1] + a.weight[2], wb = b.weight[0] + b.weight[1] + b.weight[2];
-            a.sigma_mm = std::sqrt((wa * a.sigma_mm * a.sigma_mm + wb * b.sigma_mm * b.sigma_mm) / std::max(wa + wb, 1e-30));
-            for (int c = 0; c < 3; ++c) a.weight[c] += b.weight[c];
-            op.narrow.erase(op.narrow.begin() + 1);
-        }
-        const double map_texel_mm = map_texel_world / obj.world_units_per_mm;
-        for (auto& t : op.narrow) t.drawn_sigma_mm = drawn_narrow_sigma_mm(t.sigma_mm, map_texel_mm);
-        if (!op.narrow.empty() && map_texel_mm > 0)
-            op.narrow_steps = std::clamp(int(std::ceil(std::log2(3.0 * op.narrow.back().drawn_sigma_mm / map_texel_mm))), 1, 8);
-        op.edge_error = expected_edge_error(*profile, unblurred, map_texel_mm);
-        if (!op.narrow.empty())
-            op.notes.push_back("unblurred Gaussians (sigma " + fmt(op.narrow.front().sigma_mm) + " to " +
-                               fmt(op.narrow.back().sigma_mm) + " mm, weight " + rgb_str(op.unblurred_weight) +
-                               "): drawn at the pixel, each with its own edge-resolved shadow (edge placed within half a "
-                               "map texel, " + fmt(0.5 * map_texel_mm) + " mm; drawn widths " + fmt(op.narrow.front().drawn_sigma_mm) +
-                               " to " + fmt(op.narrow.back().drawn_sigma_mm) + " mm)");
-        const double worst_edge = std::max({op.edge_error[0], op.edge_error[1], op.edge_error[2]});
-        if (worst_edge > options.edge_error_budget) {
-            double sigma_min = 1e30;
-            for (int g = 0; g < int(profile->gaussians.size()); ++g)
-                if (unblurred[g]) sigma_min = std::min(sigma_min, std::sqrt(profile->gaussians[g].variance_mm2));
-            // Error ~ delta sum_k w_k phi(0) / sigma_k: the map texel that meets the budget.
-            const double scale = options.edge_error_budget / worst_edge;
-            op.notes.push_back("expected error at a hard shadow edge " + rgb_str(op.edge_error) + " of the plateau exceeds the " +
-                               fmt(100 * options.edge_error_budget) + " % budget: the shadow map places the edge within " +
-                               fmt(0.5 * map_texel_mm) + " mm, against Gaussians down to sigma " + fmt(sigma_min) +
-                               " mm; a map texel of about " + fmt(map_texel_mm * scale) + " mm would meet it");
-        }
+        plan_narrow_terms(*profile, unblurred, map_texel_world / obj.world_units_per_mm, options, op);
 
         // Transmission through thin parts (issue 10): light entering the far face of a part thinner
         // than the distance at which the profile's transmittance falls below `cutoff` (0.1 %) of its

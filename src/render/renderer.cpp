@@ -773,7 +773,8 @@ struct Renderer::PassRecording {
         }
         sc.set(13, transmission ? 1 : 0);
         // The camera pass in texture space draws the unblurred Gaussians with their own shadows.
-        sc.set(15, texture_space ? int(std::min(plan.objects[oi].narrow.size(), size_t(kMaxNarrow))) : 0);
+        const ObjectPlan& op = plan.objects[oi];
+        sc.set(15, texture_space || op.screen_space() ? int(std::min(op.narrow.size(), size_t(kMaxNarrow))) : 0);
         sc.set(16, plan.objects[oi].narrow_steps);
         return sc;
     }
@@ -1072,7 +1073,7 @@ void Renderer::PassRecording::screen() {
     const ObjectPlan& op = plan.objects[oi];
     TapBlock tb{};
     if (composite) {  // the weights: [0] unblurred, [1 + k] level k
-        tb.taps[0] = rgb4(op.unblurred_weight);
+        tb.taps[0] = op.narrow.empty() ? rgb4(op.unblurred_weight) : glm::vec4(0.0f);  // else drawn by the camera pass
         for (int k = 0; k < int(op.levels.size()); ++k) tb.taps[1 + k] = rgb4(op.levels[k].weight);
     } else {
         for (size_t i = 0; i < pass.taps.size() && i < size_t(kMaxTaps); ++i)

@@ -43,6 +43,7 @@ struct EdgeView {
     uint32_t width = 256, height = 256;
     float ortho_height_mm = 40;
     int shadow_map_size = 2048;
+    render::Method method = render::Method::TextureSpace;
 };
 
 ShadowEdge shadow_edge(const sss::DiffusionProfile& profile, double edge_deg, double light_deg, glm::vec3 ambient,
@@ -73,6 +74,7 @@ ShadowEdge shadow_edge(const sss::DiffusionProfile& profile, double edge_deg, do
     o.width = view.width;
     o.height = view.height;
     o.specular = false;
+    o.method = view.method;
     const auto plan = r.plan(o);
     if (slab_plan) *slab_plan = plan.objects[0];
     r.render(plan);
@@ -255,9 +257,10 @@ namespace {
 // the frame: pixel 0.139 mm), with a shadow map of `map_size`^2 (texel 0.038 mm at the slab at
 // 4096^2, 0.019 mm at 8192^2). Also the error the plan expects (--explain).
 std::array<double, 3> physical_edge_error(const sss::DiffusionProfile& profile, double edge_deg, const char* name,
-                                          sss::Rgb& expected, int map_size) {
+                                          sss::Rgb& expected, int map_size,
+                                          render::Method method = render::Method::TextureSpace) {
     render::ObjectPlan op;
-    const EdgeView view{1280, 720, 100.0f, map_size};
+    const EdgeView view{1280, 720, 100.0f, map_size, method};
     const auto e = shadow_edge(profile, edge_deg, 0.0, glm::vec3(0.0f), view, &op);
     expected = op.edge_error;
     std::array<double, 3> err{0, 0, 0};
@@ -306,5 +309,20 @@ TEST_F(GpuTest, ShadowEdgesAgainstThePhysicalErfSumAtThePlansSize) {
         sss::Rgb expected;
         const auto err = physical_edge_error(gpugems3_profile(), deg, "GPU Gems 3", expected, 4096);
         for (int c = 0; c < 3; ++c) EXPECT_LT(err[c], expected[c] + 0.015) << "4096^2 map, edge at " << deg << " deg, channel " << c;
+    }
+}
+
+// The screen-space method draws its sub-pixel Gaussians as texture space draws its sub-texel ones
+// (edge-resolved shadows in the camera pass) and blurs the rest from the camera pass' irradiance
+// (GPU Gems 3: 65 % of blue in a Gaussian of 0.08 mm, below the 0.139 mm pixel). Its error at a
+// hard shadow edge is the map's edge placement again, within what the plan states (+1.5 %, as
+// above): measured (1.3, 2.5, 3.0) % at 0 deg, (0.6, 1.2, 1.7) % at 30, (1.1, 2.1, 2.6) % at 45
+// with the 8192^2 map.
+TEST_F(GpuTest, ScreenSpaceShadowEdgesAgainstThePhysicalErfSum) {
+    for (double deg : {0.0, 30.0, 45.0}) {
+        sss::Rgb expected;
+        const auto err = physical_edge_error(gpugems3_profile(), deg, "GPU Gems 3, screen space", expected, 8192,
+                                             render::Method::Screen);
+        for (int c = 0; c < 3; ++c) EXPECT_LT(err[c], expected[c] + 0.015) << "edge at " << deg << " deg, channel " << c;
     }
 }
