@@ -193,8 +193,8 @@ float std_normal_cdf(float x) {
     return 0.5 + 0.5 * sign(x) * erf_z;
 }
 
-// One bilinear depth compare at light clip coordinates c (explicit LOD: these taps run in
-// non-uniform control flow, where implicit derivatives are undefined).
+// One bilinear depth compare at light clip coordinates c (implicit LOD: the taps run in uniform
+// control flow, every one unconditional, and the maps have a single level).
 float shadow_tap(int slot, vec4 c) {
     c.xyz /= c.w;
     return texture(shadow_maps[slot], vec3(c.xy * 0.5 + 0.5, min(c.z, 1.0)));

@@ -139,6 +139,17 @@ std::optional<PlannedLevel> chain_level(FramePlan& plan, ObjectPlan& op, const s
     return lv;
 }
 
+// Sigma (mm) of the narrowest Gaussian marked in `unblurred`; 0 when none is.
+double narrowest_unblurred_sigma_mm(const sss::DiffusionProfile& profile, const std::vector<bool>& unblurred) {
+    double sigma = 0;
+    for (size_t k = 0; k < profile.gaussians.size(); ++k)
+        if (unblurred[k]) {
+            const double s = std::sqrt(profile.gaussians[k].variance_mm2);
+            sigma = sigma > 0 ? std::min(sigma, s) : s;
+        }
+    return sigma;
+}
+
 // The unblurred Gaussians (`unblurred`: narrower than a texel, or than a pixel in screen space) as
 // the camera pass draws them, and what they cost at a hard shadow edge (--explain).
 void plan_narrow_terms(const sss::DiffusionProfile& profile, const std::vector<bool>& unblurred, double map_texel_mm,
@@ -171,9 +182,7 @@ void plan_narrow_terms(const sss::DiffusionProfile& profile, const std::vector<b
                            " to " + fmt(op.narrow.back().drawn_sigma_mm) + " mm)");
     const double worst_edge = std::max({op.edge_error[0], op.edge_error[1], op.edge_error[2]});
     if (worst_edge > options.edge_error_budget) {
-        double sigma_min = 1e30;
-        for (int g = 0; g < int(profile.gaussians.size()); ++g)
-            if (unblurred[g]) sigma_min = std::min(sigma_min, std::sqrt(profile.gaussians[g].variance_mm2));
+        const double sigma_min = narrowest_unblurred_sigma_mm(profile, unblurred);
         // Error ~ delta sum_k w_k phi(0) / sigma_k: the map texel that meets the budget.
         const double scale = options.edge_error_budget / worst_edge;
         op.notes.push_back("expected error at a hard shadow edge " + rgb_str(op.edge_error) + " of the plateau exceeds the " +
@@ -297,27 +306,29 @@ sss::Rgb expected_edge_error(const sss::DiffusionProfile& profile, const std::ve
     const sss::Rgb total = profile.weight_sum();
     const double delta = 0.5 * map_texel_mm;  // the edge's worst placement error
     if (delta <= 0) return e;
-    double sigma_min = 1e30;
-    for (size_t k = 0; k < profile.gaussians.size(); ++k)
-        if (unblurred[k]) sigma_min = std::min(sigma_min, std::sqrt(profile.gaussians[k].variance_mm2));
-    if (sigma_min > 1e29) return e;
-    // The difference is largest within a few of the narrowest widths of the edge: scan d finely there.
-    constexpr int kSteps = 4000;
+    const double sigma_min = narrowest_unblurred_sigma_mm(profile, unblurred);
+    if (sigma_min <= 0) return e;
+    // The difference is largest within a few of the narrowest widths of the edge: scan d finely
+    // there (the plan runs every frame: 1001 points, each truth term shared by both placements).
+    constexpr int kSteps = 1000;
     const double reach = 2 * delta + 6 * drawn_narrow_sigma_mm(sigma_min, map_texel_mm);
-    for (double u : {-delta, delta})
-        for (int i = 0; i <= kSteps; ++i) {
-            const double d = reach * (2.0 * i / kSteps - 1.0);
-            sss::Rgb diff{0, 0, 0};
-            for (size_t k = 0; k < profile.gaussians.size(); ++k) {
-                if (!unblurred[k]) continue;
-                const double v = profile.gaussians[k].variance_mm2, s = drawn_narrow_sigma_mm(std::sqrt(v), map_texel_mm);
-                const double drawn = 0.5 * std::erfc(-(d + u) / (std::numbers::sqrt2 * s));
-                const double truth = 0.5 * std::erfc(-d / std::sqrt(2.0 * v));
-                for (int c = 0; c < 3; ++c) diff[c] += profile.gaussians[k].weights[c] * (drawn - truth);
+    for (int i = 0; i <= kSteps; ++i) {
+        const double d = reach * (2.0 * i / kSteps - 1.0);
+        sss::Rgb diff_minus{0, 0, 0}, diff_plus{0, 0, 0};
+        for (size_t k = 0; k < profile.gaussians.size(); ++k) {
+            if (!unblurred[k]) continue;
+            const double v = profile.gaussians[k].variance_mm2;
+            const double s = std::numbers::sqrt2 * drawn_narrow_sigma_mm(std::sqrt(v), map_texel_mm);
+            const double truth = 0.5 * std::erfc(-d / std::sqrt(2.0 * v));
+            const double minus = 0.5 * std::erfc(-(d - delta) / s) - truth, plus = 0.5 * std::erfc(-(d + delta) / s) - truth;
+            for (int c = 0; c < 3; ++c) {
+                diff_minus[c] += profile.gaussians[k].weights[c] * minus;
+                diff_plus[c] += profile.gaussians[k].weights[c] * plus;
             }
-            for (int c = 0; c < 3; ++c)
-                if (total[c] > 0) e[c] = std::max(e[c], std::abs(diff[c]) / total[c]);
         }
+        for (int c = 0; c < 3; ++c)
+            if (total[c] > 0) e[c] = std::max({e[c], std::abs(diff_minus[c]) / total[c], std::abs(diff_plus[c]) / total[c]});
+    }
     return e;
 }
 
