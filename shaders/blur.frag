@@ -9,6 +9,7 @@
 
 layout(constant_id = 0) const int TAP_COUNT = 1;  // fixed per pipeline so the loop unrolls
 layout(constant_id = 1) const bool CROSS_SEAMS = false;  // the object's mesh has UV seams (plan)
+layout(constant_id = 2) const bool CURVATURE = false;    // the pass widens by its lines' curvature (plan)
 
 // Where a tap at uv really reads: across the nearest seam when it falls outside a chart there.
 vec2 tap_position(vec2 p) {
@@ -23,7 +24,7 @@ void main() {
     vec2 uv = gl_FragCoord.xy / pc.target_size;
     vec2 mm_per_uv = pc.use_stretch_map != 0 ? texture(stretch_tex, uv).xy : pc.constant_stretch;
     vec2 step_uv = pc.direction / max(dot(mm_per_uv, pc.direction), 1e-6);
-    if (pc.curvature_variance > 0.0) {
+    if (CURVATURE) {
         // Geodesic curvature of this pass' lines, kappa = d ln s_b / d a_mm, by central differences
         // of the stretch map one texel either side along the first pass' axis a; the variance
         // widens by 1 + (v_k + v_{k-1}) kappa^2 (frame_plan.cpp), capped at 2 (chart borders).

@@ -214,48 +214,17 @@ float plane_tap(int slot, TapFrame f, vec2 o) {
     return shadow_tap(slot, f.c0 + f.cT * o.x + f.cB * o.y + f.cK * dot(o, o));
 }
 
-// The crossing of 1/2 inside a bracket [ta, tb] (values va, vb on either side of 1/2) along
-// o0 + n t: `steps` bisection steps, then a linear interpolation (the bilinear compare's ramp is
-// linear within a map texel).
-float bisect_crossing(int slot, TapFrame f, vec2 o0, vec2 n, float ta, float tb, float va, float vb, int steps) {
-    for (int s = 0; s < steps; ++s) {
-        float tm = 0.5 * (ta + tb), vm = plane_tap(slot, f, o0 + n * tm);
-        bool lower = (vm - 0.5) * (va - 0.5) > 0.0;
-        ta = lower ? tm : ta, va = lower ? vm : va;
-        tb = lower ? tb : tm, vb = lower ? vb : vm;
-    }
+// The crossing of 1/2 inside a bracket [ta, tb] with values va, vb on either side of 1/2: a
+// linear interpolation (the bilinear compare's ramp is linear within a map texel).
+float bracket_crossing(float ta, float tb, float va, float vb) {
     return abs(vb - va) > 1e-6 ? ta + (0.5 - va) / (vb - va) * (tb - ta) : 0.5 * (ta + tb);
 }
 
-// Where the 1/2 crossing of V(o0 + n t) lies (t in units of R) in [-1, 1], searched from t = 0
-// outwards over 5 samples R/2 apart (the centre's value given), then placed by NARROW_STEPS
-// bisection steps (the plan's count: until the bracket is below half a map texel, where the
-// bilinear compare's ramp is linear) and a linear interpolation. rising: +1 where V grows with t.
-// False where no sample pair brackets 1/2.
-bool edge_crossing(int slot, TapFrame f, vec2 o0, vec2 n, float centre, out float t_star, out float rising) {
-    float v0 = plane_tap(slot, f, o0 - n), v1 = plane_tap(slot, f, o0 - n * 0.5), v2 = centre;
-    float v3 = plane_tap(slot, f, o0 + n * 0.5), v4 = plane_tap(slot, f, o0 + n);
-    // nearest bracket to the centre: [0, 1/2], [-1/2, 0], then [1/2, 1], [-1, -1/2] (selects, no
-    // dynamically indexed array: llvmpipe spills those to memory)
-    bool b2 = (v2 - 0.5) * (v3 - 0.5) <= 0.0 && v2 != v3, b1 = (v1 - 0.5) * (v2 - 0.5) <= 0.0 && v1 != v2;
-    bool b3 = (v3 - 0.5) * (v4 - 0.5) <= 0.0 && v3 != v4, b0 = (v0 - 0.5) * (v1 - 0.5) <= 0.0 && v0 != v1;
-    float ta = b2 ? 0.0 : b1 ? -0.5 : b3 ? 0.5 : -1.0;
-    float va = b2 ? v2 : b1 ? v1 : b3 ? v3 : v0;
-    float vb = b2 ? v3 : b1 ? v2 : b3 ? v4 : v1;
-    float tb = ta + 0.5;
-    rising = vb > va ? 1.0 : -1.0;
-    t_star = bisect_crossing(slot, f, o0, n, ta, tb, va, vb, NARROW_STEPS);
-    return b0 || b1 || b2 || b3;
-}
-
-// The crossing of 1/2 along o0 + n t near a known one, t0 +- w (both in units of R): the two ends,
-// then 3 bisection steps (w is 1.5 map texels: the bracket ends below half a texel) and a linear
-// interpolation. Without a bracket there t0 itself.
-float edge_crossing_near(int slot, TapFrame f, vec2 o0, vec2 n, float t0, float w) {
-    float ta = t0 - w, tb = t0 + w;
-    float va = plane_tap(slot, f, o0 + n * ta), vb = plane_tap(slot, f, o0 + n * tb);
-    bool bracketed = (va - 0.5) * (vb - 0.5) <= 0.0 && va != vb;
-    return bracketed ? bisect_crossing(slot, f, o0, n, ta, tb, va, vb, 3) : t0;
+// One bisection step of the bracket [ta, tb] (values va, vb) at tm, where V = vm.
+void bisect_step(float tm, float vm, inout float ta, inout float tb, inout float va, inout float vb) {
+    bool lower = (vm - 0.5) * (va - 0.5) > 0.0;
+    ta = lower ? tm : ta, va = lower ? vm : va;
+    tb = lower ? tb : tm, vb = lower ? vb : vm;
 }
 
 // Visibility of light i for each unblurred Gaussian k: the light's shadow on the surface convolved
@@ -270,14 +239,14 @@ float edge_crossing_near(int slot, TapFrame f, vec2 o0, vec2 n, float t0, float 
 //     than R to x always separates two of them. All equal: no edge within reach, V_k = the centre.
 //  2. the probe's first moment points into the lit side, n0, roughly along the edge's normal n: on
 //     a 3 x 3 grid within 12 degrees (edges at 30 degrees: moment at 18), which lengthens the
-//     distance below by 1/cos, 2 %. Along x + t n0 the crossing of 1/2 is found (edge_crossing).
+//     distance below by 1/cos, 2 %. Along x + t n0 the crossing of 1/2 is found (step 2 below).
 //     The bilinear compares make V continuous; it crosses 1/2 halfway between the last occluded
 //     and the first lit map texel centre, so the edge is placed within half a map texel
 //     (frame_plan.cpp's expected edge error).
 //  2b. along a staircased edge (at 30 degrees to the map, say) that crossing follows each stair,
 //     up to half a texel either way, while the physical convolution averages the edge along its
 //     length over sigma_k. So the crossings on the parallel lines one map texel either side are
-//     found too (edge_crossing_near, 5 taps each) and
+//     found too (5 taps each) and
 //  3. V_k = sum_j g_k(y_j) Phi(d_j / sigma_k) / sum_j g_k(y_j), d_j = -t_j (or t_j where V falls
 //     along n0), g_k the Gaussian along the edge at y_j = 0, -+1 texel: each slice across the
 //     edge is a step, and the Gaussian's integral along the edge weights them. One line alone: a
@@ -285,9 +254,10 @@ float edge_crossing_near(int slot, TapFrame f, vec2 o0, vec2 n, float t0, float 
 //     three: 3.8 %.
 // Where the line does not cross (a corner, a strip narrower than R) V_k is the centre's value.
 // Taps lie on the plane through P perpendicular to Ngeom and are moved towards the light as in
-// shadow_visibility (acne), and for curvature (plane_tap). Every tap is unconditional: llvmpipe runs both sides of a branch (and
-// a loop's first pass, and code after a discard) for all lanes, so a skipped path saves nothing
-// there; so do dynamically indexed arrays, which it spills to memory.
+// shadow_visibility (acne), and for curvature (plane_tap). llvmpipe runs both sides of a branch
+// (and a loop's first pass, and code after a discard) for all lanes, so a skipped path saves
+// nothing there, and it spills dynamically indexed arrays to memory: the probe's taps are
+// unconditional, and the search after it is one loop of single taps that lanes leave together.
 void narrow_visibility(int i, vec3 P, vec3 Ngeom, out float vis[MAX_NARROW]) {
     for (int k = 0; k < MAX_NARROW; ++k) vis[k] = 1.0;
     int slot = shadow_slot(i);
@@ -316,16 +286,64 @@ void narrow_visibility(int i, vec3 P, vec3 Ngeom, out float vis[MAX_NARROW]) {
             moment += v * vec2(a, b);
             if (a == 0 && b == 0) centre = v;
         }
-    // 2. along n0
+    // 2. along n0, from the centre outwards: samples R/2 apart at t = -1, -1/2, 1/2, 1 (t in units
+    // of R; the centre's value is known), the nearest bracket of 1/2 to the centre, then
+    // NARROW_STEPS bisection steps (the plan's count: until the bracket is below half a map
+    // texel, where the bilinear compare's ramp is linear) and a linear interpolation: t_star.
+    // rising: +1 where V grows with t. No bracket: no crossing (a corner, a strip narrower than R).
+    // 2b. the same crossing on the lines one map texel either side, e0 h: the two ends of
+    // t_star +- 1.5 h, 3 bisection steps (the bracket ends below half a texel), a linear
+    // interpolation; without a bracket there, t_star itself.
+    // One tap per pass of a single loop, which runs only where the probe saw an edge: llvmpipe
+    // leaves a loop once no lane goes on (after a first, masked pass), so far from any edge the
+    // search costs one tap instead of 14 + NARROW_STEPS (the camera pass: 52 -> 20 ms measured
+    // with the search left out on the default bust at 1280x720); a GPU skips it by the branch.
     vec2 n0 = length(moment) > 1e-4 ? normalize(moment) : vec2(1.0, 0.0), e0 = vec2(-n0.y, n0.x);
-    float t_star, rising;
-    bool crossed = edge_crossing(slot, f, vec2(0.0), n0, centre, t_star, rising);
-    // 2b. the same along the lines one map texel either side
     float h = texel / R;  // one map texel, units of R
-    float t_minus = edge_crossing_near(slot, f, -e0 * h, n0, t_star, 1.5 * h);
-    float t_plus = edge_crossing_near(slot, f, e0 * h, n0, t_star, 1.5 * h);
+    const int kFirst = 4, kNear = kFirst + NARROW_STEPS, kSide = 5;  // taps: first samples, along n0, per side line
+    bool probe_edge = hi - lo >= 1e-3;
+    float v0 = 0.0, v1 = 0.0, v3 = 0.0, v4 = 0.0;
+    float ta = 0.0, tb = 0.0, va = 0.0, vb = 0.0, t_star = 0.0, t_minus = 0.0, t_plus = 0.0, rising = 1.0;
+    bool crossed = false, side_bracketed = false;
+    vec2 o0 = vec2(0.0);
+    int taps = probe_edge ? kNear + 2 * kSide : 0;
+    for (int s = 0; s < taps; ++s) {
+        if (s == kFirst) {
+            // nearest bracket to the centre: [0, 1/2], [-1/2, 0], then [1/2, 1], [-1, -1/2]
+            // (selects, no dynamically indexed array: llvmpipe spills those to memory)
+            float v2 = centre;
+            bool b2 = (v2 - 0.5) * (v3 - 0.5) <= 0.0 && v2 != v3, b1 = (v1 - 0.5) * (v2 - 0.5) <= 0.0 && v1 != v2;
+            bool b3 = (v3 - 0.5) * (v4 - 0.5) <= 0.0 && v3 != v4, b0 = (v0 - 0.5) * (v1 - 0.5) <= 0.0 && v0 != v1;
+            ta = b2 ? 0.0 : b1 ? -0.5 : b3 ? 0.5 : -1.0;
+            va = b2 ? v2 : b1 ? v1 : b3 ? v3 : v0;
+            vb = b2 ? v3 : b1 ? v2 : b3 ? v4 : v1;
+            tb = ta + 0.5;
+            rising = vb > va ? 1.0 : -1.0;
+            crossed = b0 || b1 || b2 || b3;
+        }
+        if (s == kNear) t_star = bracket_crossing(ta, tb, va, vb), o0 = -e0 * h;
+        if (s == kNear + kSide) t_minus = side_bracketed ? bracket_crossing(ta, tb, va, vb) : t_star, o0 = e0 * h;
+        // where this pass' tap lies along o0 + n0 t
+        int side = s - (s < kNear + kSide ? kNear : kNear + kSide);  // 0 .. kSide - 1 on a side line
+        float t = s < kFirst ? (s == 0 ? -1.0 : s == 1 ? -0.5 : s == 2 ? 0.5 : 1.0)
+                  : s >= kNear && side == 0 ? t_star - 1.5 * h
+                  : s >= kNear && side == 1 ? t_star + 1.5 * h
+                  : 0.5 * (ta + tb);
+        float v = plane_tap(slot, f, o0 + n0 * t);
+        if (s < kFirst) {
+            v0 = s == 0 ? v : v0, v1 = s == 1 ? v : v1, v3 = s == 2 ? v : v3, v4 = s == 3 ? v : v4;
+        } else if (s >= kNear && side == 0) {
+            ta = t, va = v;
+        } else if (s >= kNear && side == 1) {
+            tb = t, vb = v;
+            side_bracketed = (va - 0.5) * (vb - 0.5) <= 0.0 && va != vb;
+        } else {
+            bisect_step(t, v, ta, tb, va, vb);
+        }
+    }
+    if (taps > 0) t_plus = side_bracketed ? bracket_crossing(ta, tb, va, vb) : t_star;
     // 3. per Gaussian, the three slices weighted by the Gaussian along the edge
-    bool edge = hi - lo >= 1e-3 && crossed;
+    bool edge = probe_edge && crossed;
     for (int k = 0; k < NARROW_COUNT; ++k) {
         float sigma = object.narrow_term[k].a / (mm * R);  // units of R
         float w_side = exp(-0.5 * h * h / (sigma * sigma));

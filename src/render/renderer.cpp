@@ -1020,11 +1020,13 @@ void Renderer::PassRecording::blur() {
         push.constant_stretch = glm::vec2(float(std::sqrt(st.mm_per_uv_u * st.mm_per_uv_v)));
     // The tap count is a specialisation constant: a loop of fixed length is unrolled,
     // which lavapipe runs 2.6x faster than the same loop bounded by a push constant.
-    const bool seams = plan.objects[pass.object].cross_seams;
-    VkPipeline pipe = pipeline("blur" + std::to_string(tap_count) + (seams ? "-seams" : ""), [&] {
+    // So are seams and the curvature widening: a pass without them has no code for them.
+    const bool seams = plan.objects[pass.object].cross_seams, curvature = push.curvature_variance > 0;
+    VkPipeline pipe = pipeline("blur" + std::to_string(tap_count) + (seams ? "-seams" : "") + (curvature ? "-curvature" : ""), [&] {
         auto d = post_desc(spv(blur_frag_spv));
         d.specialization.set(0, tap_count);
         d.specialization.set(1, seams ? 1 : 0);
+        d.specialization.set(2, curvature ? 1 : 0);
         return d;
     });
     GpuObject* g = seams ? &r.seam_map(pass.object) : nullptr;
