@@ -1,5 +1,7 @@
 #include "reference/geometry.h"
 
+#include "scene/mesh_thickness.h"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -210,31 +212,31 @@ std::vector<SurfacePoint> SceneGeometry::stratified_surface_points(int object, s
     return out;
 }
 
+bool SceneGeometry::inside_closed_mesh(const SurfaceHit& hit) const {
+    // As scene::buried_vertex_counts: parity along the outward normal and two directions tilted
+    // from it, the majority kept (a ray through an edge of the other part can flip one parity).
+    const glm::vec3 n = hit.geometric_normal;
+    const glm::vec3 t = glm::normalize(glm::cross(n, std::abs(n.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0)));
+    const glm::vec3 b = glm::cross(n, t);
+    const glm::vec3 origin = hit.position + n * (8.0f * ray_epsilon_);
+    int odd = 0;
+    for (const glm::vec3 d : {n, glm::normalize(n + 0.37f * t + 0.11f * b), glm::normalize(n - 0.23f * t + 0.41f * b)}) {
+        int crossings = 0;
+        for (float s = 0.0f; crossings < 64; ++crossings) {
+            const auto h = intersect_object(hit.object, origin, d, s);
+            if (!h) break;
+            s = h->t + 4.0f * ray_epsilon_;
+        }
+        odd += crossings % 2;
+    }
+    return odd >= 2;
+}
+
 std::vector<std::pair<glm::vec3, glm::vec3>> SceneGeometry::open_edges(int object, size_t limit) const {
-    const ObjectData& d = objects_[object];
-    // Vertices welded by position (UV seams duplicate vertices without opening the surface).
-    auto key = [](glm::vec3 p) { return std::make_tuple(p.x, p.y, p.z); };
-    std::map<std::tuple<float, float, float>, uint32_t> weld;
-    std::vector<uint32_t> id(d.positions.size());
-    for (size_t i = 0; i < d.positions.size(); ++i)
-        id[i] = weld.emplace(key(d.positions[i]), uint32_t(weld.size())).first->second;
-    std::map<std::pair<uint32_t, uint32_t>, int> uses;
-    std::map<std::pair<uint32_t, uint32_t>, std::pair<uint32_t, uint32_t>> example;
-    for (size_t t = 0; t + 2 < d.indices.size(); t += 3)
-        for (int e = 0; e < 3; ++e) {
-            const uint32_t a = d.indices[t + e], b = d.indices[t + (e + 1) % 3];
-            auto k = std::minmax(id[a], id[b]);
-            if (k.first == k.second) continue;
-            ++uses[k];
-            example.emplace(k, std::make_pair(a, b));
-        }
-    std::vector<std::pair<glm::vec3, glm::vec3>> out;
-    for (const auto& [k, n] : uses)
-        if (n == 1 && out.size() < limit) {
-            const auto [a, b] = example[k];
-            out.emplace_back(d.positions[a], d.positions[b]);
-        }
-    return out;
+    const scene::Object& o = scene_.objects[object];
+    auto edges = scene::open_edges(o.mesh, limit);
+    for (auto& [a, b] : edges) a = glm::vec3(o.model * glm::vec4(a, 1.0f)), b = glm::vec3(o.model * glm::vec4(b, 1.0f));
+    return edges;
 }
 
 }  // namespace reference

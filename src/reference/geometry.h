@@ -69,6 +69,10 @@ public:
     // Scale of the floating-point error of positions (world units): offsets for secondary rays.
     float ray_epsilon() const { return ray_epsilon_; }
 
+    // For a point of a closed mesh: whether it lies inside the mesh's volume, that is inside
+    // another of its closed parts (an odd number of crossings along the outward normal).
+    bool inside_closed_mesh(const SurfaceHit& hit) const;
+
     // Edges of the object's mesh used by exactly one triangle (by position, so UV seams with split
     // vertices do not count): empty for a closed mesh. At most `limit` are listed.
     std::vector<std::pair<glm::vec3, glm::vec3>> open_edges(int object, size_t limit = 8) const;

@@ -1,5 +1,7 @@
 #include "reference/shading.h"
 
+#include "scene/mesh_thickness.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -44,6 +46,9 @@ Shading::Shading(const SceneGeometry& geometry) : geometry_(geometry) {
     for (const auto& o : geometry.scene().objects) {
         diffuse_fresnel_.push_back(float(sss::diffuse_fresnel_reflectance_exact(o.material.eta)));
         exit_source_.push_back(sss::exit_source(o.material.profile, o.material.eta));
+        // Light enters only through the boundary of the object's volume; only the diffusion
+        // integral reads E away from the visible point (scene::buried_triangles).
+        buried_.push_back(o.material.profile ? scene::buried_vertex_counts(o) : std::vector<uint8_t>{});
     }
 }
 
@@ -122,6 +127,12 @@ glm::vec3 Shading::transmitted_irradiance(const SurfaceHit& hit, const SurfaceMa
 }
 
 glm::vec3 Shading::entering_irradiance(const SurfaceHit& hit) const {
+    // A triangle inside another closed part, or the part of one straddling the parts' intersection
+    // that is, receives nothing.
+    const auto& buried = buried_[hit.object];
+    if (hit.triangle < buried.size() && buried[hit.triangle] > 0 &&
+        (buried[hit.triangle] == 3 || geometry_.inside_closed_mesh(hit)))
+        return glm::vec3(0.0f);
     const SurfaceMaterial m = material_at(hit);
     return transmitted_irradiance(hit, m) * m.pre_albedo;
 }

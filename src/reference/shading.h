@@ -52,6 +52,7 @@ private:
     const SceneGeometry& geometry_;
     std::vector<float> diffuse_fresnel_;  // F_dr(eta) per object (sss::diffuse_fresnel_reflectance)
     std::vector<sss::DiffusionProfile> exit_source_;  // per object (sss::exit_source)
+    std::vector<std::vector<uint8_t>> buried_;          // per object with a profile (scene::buried_vertex_counts)
 };
 
 // A spot light's cone falloff (common.glsl light_irradiance: smoothstep from the outer to the inner

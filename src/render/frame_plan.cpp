@@ -770,6 +770,10 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                                    " UV seam edges into the partner chart (seam map " + std::to_string(kSeamMapSize) + "^2, made once)");
             }
         }
+        if (const size_t buried = st.buried_triangle_count(); buried > 0)
+            op.notes.push_back("buried surface: " + std::to_string(buried) + " of " + std::to_string(obj.mesh.indices.size() / 3) +
+                               " triangles lie inside another closed part of the mesh (not on the boundary of its volume): no "
+                               "light enters there, so they are left out of the irradiance atlas");
         // The chain's textures carry the row weight s_b^(-1/2) of the second blur axis from the
         // irradiance pass on (the area weights above); without a blurred level there is none.
         if (!op.levels.empty()) op.irradiance_area_exponent[second_axis] = -0.5f;

@@ -184,6 +184,10 @@ struct Renderer::GpuObject {
     gpu::Buffer vertices, indices;
     gpu::Buffer thickness;  // float per vertex: inward-normal thickness in mm (transmission pass)
     uint32_t index_count = 0;
+    // The triangles light enters through (without those buried inside another closed part of the
+    // mesh, ObjectStats::buried_vertices): what is drawn into the irradiance atlas. Empty: all.
+    gpu::Buffer receiving_indices;
+    uint32_t receiving_count = 0;
     std::unique_ptr<gpu::Image> albedo, normal, specular;
     // The seam map (uv_seams.h) and each texel's distance to the nearest seam, made on the first
     // blur that crosses seams.
@@ -285,6 +289,14 @@ Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
         g->indices = gpu::Buffer(ctx, ibytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, true);
         g->indices.write(m.indices.data(), ibytes);
         g->index_count = uint32_t(m.indices.size());
+        if (const auto& buried = stats_[objects_.size()].buried_vertices; stats_[objects_.size()].buried_triangle_count() > 0) {
+            std::vector<uint32_t> receiving;
+            for (size_t t = 0; t < buried.size(); ++t)
+                if (buried[t] < 3) receiving.insert(receiving.end(), m.indices.begin() + 3 * t, m.indices.begin() + 3 * t + 3);
+            g->receiving_indices = gpu::Buffer(ctx, std::max<size_t>(receiving.size(), 1) * sizeof(uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT, true);
+            g->receiving_indices.write(receiving.data(), receiving.size() * sizeof(uint32_t));
+            g->receiving_count = uint32_t(receiving.size());
+        }
         {
             // Open meshes (no opposite face) get a thickness beyond any table: no transmission.
             std::vector<float> t(m.vertices.size(), 1e9f);
@@ -783,7 +795,8 @@ struct Renderer::PassRecording {
         for (int v : sc.values) k += "," + std::to_string(v);
         return k;
     }
-    void draw_object(int oi, bool with_thickness = false) {
+    // receiving: only the triangles light enters through (GpuObject::receiving_indices).
+    void draw_object(int oi, bool with_thickness = false, bool receiving = false) {
         const GpuObject& g = *r.objects_[oi];
         VkDeviceSize offset = 0;
         VkBuffer vb = g.vertices.get();
@@ -792,8 +805,10 @@ struct Renderer::PassRecording {
             VkBuffer tb = g.thickness.get();
             vkCmdBindVertexBuffers(cmd, 1, 1, &tb, &offset);
         }
-        vkCmdBindIndexBuffer(cmd, g.indices.get(), 0, VK_INDEX_TYPE_UINT32);
-        vkCmdDrawIndexed(cmd, g.index_count, 1, 0, 0, 0);
+        const bool some_buried = receiving && g.receiving_indices.get() != VK_NULL_HANDLE;
+        if (some_buried && g.receiving_count == 0) return;
+        vkCmdBindIndexBuffer(cmd, some_buried ? g.receiving_indices.get() : g.indices.get(), 0, VK_INDEX_TYPE_UINT32);
+        vkCmdDrawIndexed(cmd, some_buried ? g.receiving_count : g.index_count, 1, 0, 0, 0);
     }
     gpu::GraphicsPipelineDesc mesh_desc(std::span<const uint32_t> vs, std::span<const uint32_t> fs,
                                         gpu::SpecializationConstants sc) const {
@@ -833,7 +848,7 @@ struct Renderer::PassRecording {
     }
     // The object's mesh rasterised into its UV atlas (mesh_uv.vert or transmission.vert).
     void draw_into_atlas(std::span<const uint32_t> vs, std::span<const uint32_t> fs, const gpu::SpecializationConstants& sc,
-                         bool with_thickness = false) {
+                         bool with_thickness = false, bool receiving = false) {
         const int oi = pass.object;
         VkPipeline pipe = pipeline(std::string(pass_kind_name(pass.kind)) + spec_key(sc), [&] {
             auto d = mesh_desc(vs, fs, sc);
@@ -850,7 +865,7 @@ struct Renderer::PassRecording {
         const glm::vec4 push(float(pass.width), float(pass.height), 0, 0);
         vkCmdPushConstants(cmd, P.mesh_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
                            &push);
-        draw_object(oi, with_thickness);
+        draw_object(oi, with_thickness, receiving);
         vkCmdEndRendering(cmd);
     }
     static constexpr VkClearColorValue kTransparent{{0, 0, 0, 0}};
@@ -943,7 +958,7 @@ void Renderer::PassRecording::surface() {
     });
     begin(kTransparent);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
-    draw_object(pass.object);
+    draw_object(pass.object, false, true);  // buried triangles receive no light: not baked
     vkCmdEndRendering(cmd);
     r.surface_pending_.push_back({pass.object, pass.width});
 }
@@ -978,13 +993,13 @@ void Renderer::PassRecording::stretch() {
 }
 
 void Renderer::PassRecording::transmission() {
-    draw_into_atlas(spv(transmission_vert_spv), spv(transmission_frag_spv), mesh_spec(pass.object, false, 0), true);
+    draw_into_atlas(spv(transmission_vert_spv), spv(transmission_frag_spv), mesh_spec(pass.object, false, 0), true, true);
 }
 
 void Renderer::PassRecording::irradiance() {
     const int oi = pass.object;
     draw_into_atlas(spv(mesh_uv_vert_spv), spv(irradiance_frag_spv),
-                    mesh_spec(oi, false, 0, false, plan.objects[oi].transmission()));
+                    mesh_spec(oi, false, 0, false, plan.objects[oi].transmission()), false, true);
 }
 
 // Diffuse exitance in texture space: the camera pass' diffuse term (final.frag) over the atlas.

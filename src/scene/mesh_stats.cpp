@@ -75,12 +75,16 @@ std::vector<ObjectStats> compute_scene_stats(const Scene& scene) {
         // Thickness (ray casts from every vertex) serves only transmission, which needs the
         // profile's transmittance table: objects without one do not pay for it at start-up.
         if (obj.material.profile && obj.material.profile->transmittance) s.thickness = measure_thickness(obj);
-        if (obj.material.profile) s.uv_seams = find_uv_seams(obj.mesh);
+        if (obj.material.profile) s.uv_seams = find_uv_seams(obj.mesh), s.buried_vertices = buried_vertex_counts(obj);
         s.center = 0.5f * (lo + hi);
         s.radius = 0.5f * glm::length(hi - lo);
         out.push_back(s);
     }
     return out;
+}
+
+size_t ObjectStats::buried_triangle_count() const {
+    return size_t(std::count(buried_vertices.begin(), buried_vertices.end(), uint8_t(3)));
 }
 
 SceneBounds scene_bounds(const std::vector<ObjectStats>& stats) {

@@ -26,6 +26,11 @@ struct ObjectStats {
     float radius = 0.0f;
     MeshThickness thickness;                  // along inward normals, and a ray caster (transmission)
     std::vector<SeamSide> uv_seams;           // both sides of each UV seam edge (uv_seams.h), objects with a profile
+    // Per triangle, how many of its vertices lie inside another closed part of the mesh
+    // (buried_vertex_counts in mesh_thickness.h; 3: buried, no light enters there). Objects with
+    // a profile; empty when no vertex is inside another part.
+    std::vector<uint8_t> buried_vertices;
+    size_t buried_triangle_count() const;
     int uv_seam_edges() const { return int(uv_seams.size() / 2); }
 };
 std::vector<ObjectStats> compute_scene_stats(const Scene& scene);

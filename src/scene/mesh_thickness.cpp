@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <tuple>
 
 namespace scene {
 
@@ -137,6 +139,73 @@ MeshThickness measure_thickness(const Object& obj) {
         }
     }
     return out;
+}
+
+std::vector<std::pair<glm::vec3, glm::vec3>> open_edges(const Mesh& m, size_t limit) {
+    std::map<std::tuple<float, float, float>, uint32_t> weld;
+    std::vector<uint32_t> id(m.vertices.size());
+    for (size_t i = 0; i < m.vertices.size(); ++i) {
+        const glm::vec3 p = m.vertices[i].position;
+        id[i] = weld.emplace(std::make_tuple(p.x, p.y, p.z), uint32_t(weld.size())).first->second;
+    }
+    std::map<std::pair<uint32_t, uint32_t>, std::pair<int, std::pair<uint32_t, uint32_t>>> uses;  // count, an example
+    for (size_t t = 0; t + 2 < m.indices.size(); t += 3)
+        for (int e = 0; e < 3; ++e) {
+            const uint32_t a = m.indices[t + e], b = m.indices[t + (e + 1) % 3];
+            const auto k = std::minmax(id[a], id[b]);
+            if (k.first == k.second) continue;
+            auto& u = uses.try_emplace(k, 0, std::make_pair(a, b)).first->second;
+            ++u.first;
+        }
+    std::vector<std::pair<glm::vec3, glm::vec3>> out;
+    for (const auto& [k, u] : uses)
+        if (u.first == 1 && out.size() < limit) out.emplace_back(m.vertices[u.second.first].position, m.vertices[u.second.second].position);
+    return out;
+}
+
+std::vector<uint8_t> buried_vertex_counts(const Object& obj) {
+    const auto& m = obj.mesh;
+    if (m.indices.empty() || !open_edges(m, 1).empty()) return {};
+    const MeshRayCaster caster(obj);
+    const glm::mat3 normal_matrix = glm::transpose(glm::inverse(glm::mat3(obj.model)));
+    glm::dvec3 lo(1e300), hi(-1e300);
+    std::vector<glm::dvec3> world(m.vertices.size());
+    for (size_t i = 0; i < world.size(); ++i) {
+        world[i] = glm::dvec3(obj.model * glm::vec4(m.vertices[i].position, 1.0f));
+        lo = glm::min(lo, world[i]), hi = glm::max(hi, world[i]);
+    }
+    const double diameter = glm::length(hi - lo), eps = 1e-5 * diameter;
+    // Parity along three directions, the majority kept: a ray through an edge or a vertex of the
+    // other part can miss both triangles there (or hit both), which flips one ray's parity.
+    auto crossings = [&](const glm::dvec3& o, const glm::dvec3& d) {
+        int n = 0;
+        for (double t = eps; n < 64; ++n) {
+            const double h = caster.hit(o, d, t, 2.0 * diameter);
+            if (!(h < std::numeric_limits<double>::infinity())) break;
+            t = h + eps;  // a hit on an edge shared by two triangles counts once
+        }
+        return n;
+    };
+    std::vector<uint8_t> inside(m.vertices.size(), 0);
+    for (size_t i = 0; i < world.size(); ++i) {
+        const glm::vec3 nv = normal_matrix * m.vertices[i].normal;
+        if (!(glm::length(nv) > 0)) continue;
+        const glm::dvec3 n = glm::normalize(glm::dvec3(nv));
+        const glm::dvec3 t = glm::normalize(glm::cross(n, std::abs(n.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0)));
+        const glm::dvec3 b = glm::cross(n, t);
+        const glm::dvec3 dirs[3] = {n, glm::normalize(n + 0.37 * t + 0.11 * b), glm::normalize(n - 0.23 * t + 0.41 * b)};
+        int odd = 0;
+        for (const auto& d : dirs) odd += crossings(world[i], d) % 2;
+        inside[i] = odd >= 2;
+    }
+    std::vector<uint8_t> counts(m.indices.size() / 3, 0);
+    bool any = false;
+    for (size_t t = 0; t < counts.size(); ++t) {
+        counts[t] = uint8_t(inside[m.indices[3 * t]] + inside[m.indices[3 * t + 1]] + inside[m.indices[3 * t + 2]]);
+        any = any || counts[t] > 0;
+    }
+    if (!any) counts.clear();
+    return counts;
 }
 
 }  // namespace scene

@@ -4,7 +4,9 @@
 // (issue 10: the transmission pass runs only where both hold). No Vulkan.
 #pragma once
 
+#include <cstdint>
 #include <limits>
+#include <utility>
 #include <memory>
 #include <vector>
 
@@ -45,5 +47,19 @@ struct MeshThickness {
     std::shared_ptr<const MeshRayCaster> caster;  // for the plan's visibility tests
 };
 MeshThickness measure_thickness(const Object& object);
+
+// Edges used by exactly one triangle, vertices welded by position (UV seams split vertices without
+// opening the surface): empty for a closed mesh. At most `limit` are listed (object space).
+std::vector<std::pair<glm::vec3, glm::vec3>> open_edges(const Mesh& mesh, size_t limit = 8);
+
+// Where a mesh made of closed parts pushed into each other (the bust's ear plates enter its head)
+// has surface inside another part: that surface is not on the boundary of the object's volume (the
+// union of its parts), so no light enters there, whatever the ambient term says. A vertex is
+// inside when the ray from it along its outward normal crosses the mesh an odd number of times.
+// Per triangle, how many of its three vertices are inside (0 .. 3): a triangle with 3 is buried
+// (the renderer leaves it out of the irradiance atlas); one with 1 or 2 straddles the parts'
+// intersection (the CPU reference tests each of its points). Empty for a mesh that is not closed
+// (parity means nothing there) or with no vertex inside another part.
+std::vector<uint8_t> buried_vertex_counts(const Object& object);
 
 }  // namespace scene

@@ -6,6 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "scene/mesh_thickness.h"
 #include "scene/procedural_meshes.h"
 #include "scene/scene_loader.h"
 #include "test_scene_helpers.h"
@@ -243,4 +248,58 @@ TEST(SceneMeshes, LeePerrySmithPassesUvValidation) {
     expect_unit_frames(m);
     expect_closed(m);  // ATTRIBUTION.md: watertight once welded by position
     EXPECT_NEAR(m.bounds_max.y, 3.9725f, 1e-3f);
+}
+
+// Surface inside another closed part of the same mesh (the bust's ears pushed into its head) gets
+// no light: buried_vertex_counts finds it by the parity of crossings along each vertex's normal.
+// Checked here against the closed form for two overlapping spheres, where a vertex of one lies
+// inside the other exactly when it is nearer the other's centre than its radius.
+TEST(SceneMeshes, SurfaceInsideAnotherClosedPartIsFoundAsInTheClosedForm) {
+    const float ra = 10.0f, rb = 8.0f;
+    const glm::vec3 cb(12.0f, 1.0f, 0.5f);
+    Object o;
+    o.mesh = make_sphere(ra, 48);
+    const Mesh b = make_sphere(rb, 40);
+    const uint32_t base = uint32_t(o.mesh.vertices.size());
+    for (Vertex v : b.vertices) v.position += cb, o.mesh.vertices.push_back(v);
+    for (uint32_t i : b.indices) o.mesh.indices.push_back(base + i);
+    o.model = glm::rotate(glm::mat4(1.0f), 0.3f, glm::vec3(0, 1, 0));  // world space differs from object space
+    const std::vector<uint8_t> counts = buried_vertex_counts(o);
+    ASSERT_EQ(counts.size(), o.mesh.indices.size() / 3);
+    size_t checked = 0, buried = 0, straddling = 0;
+    for (size_t t = 0; t < counts.size(); ++t) {
+        int expected = 0;
+        bool ambiguous = false;
+        for (int k = 0; k < 3; ++k) {
+            const uint32_t i = o.mesh.indices[3 * t + k];
+            const glm::vec3 p = o.mesh.vertices[i].position;
+            // distance from the other sphere's surface, negative inside it; the faceted sphere lies
+            // inside the round one by up to its sag r (1 - cos(pi / segments)) along each axis
+            const float d = i < base ? glm::length(p - cb) - rb : glm::length(p) - ra;
+            const float sag = i < base ? rb * (1.0f - std::cos(float(M_PI) / 40)) : ra * (1.0f - std::cos(float(M_PI) / 48));
+            ambiguous = ambiguous || std::abs(d) < 2.0f * sag;
+            expected += d < 0;
+        }
+        if (ambiguous) continue;
+        ++checked;
+        EXPECT_EQ(int(counts[t]), expected) << "triangle " << t;
+        buried += expected == 3, straddling += expected == 1 || expected == 2;
+    }
+    EXPECT_GT(checked, counts.size() * 9 / 10);
+    EXPECT_GT(buried, 100u);
+    EXPECT_GT(straddling, 20u);
+
+    Object single;
+    single.mesh = make_sphere(ra, 32);
+    EXPECT_TRUE(buried_vertex_counts(single).empty()) << "one closed part: nothing inside another";
+    Object open = o;
+    open.mesh.indices.resize(open.mesh.indices.size() - 3);  // one triangle missing: parity means nothing
+    EXPECT_FALSE(open_edges(open.mesh).empty());
+    EXPECT_TRUE(buried_vertex_counts(open).empty());
+
+    // The bust's ear plates enter its head: some of its triangles are buried.
+    Object bust;
+    bust.mesh = make_bust(64);
+    const std::vector<uint8_t> bc = buried_vertex_counts(bust);
+    EXPECT_GT(std::count(bc.begin(), bc.end(), uint8_t(3)), 100);
 }
