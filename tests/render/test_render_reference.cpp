@@ -64,13 +64,14 @@ TEST_F(ReferenceComparison, SphereWithinTwoPercentOfBrute) {
     EXPECT_LT(c.worst_relative_rms(), 0.02);
 }
 
-// The bust is NOT within 2 % relative RMS of brute (default scene, transport-fitted skin1,
-// filtered shadows: 5.9 / 3.9 / 4.1 %, p95 10.8 / 4.0 / 1.9 % at 320x180). Where (docs/reference.md has the heat
-// map): the ear and the shadowed side of the nose, where the reference carries red light through
-// the thin parts (R of the 3-D distance; skin1's red reaches 25 mm) and texture space, which
-// spreads light only along the surface, cannot (transmission, issue 10); and shadow-map edges
-// (point-sampled lookups with a normal offset, issue 8). What is asserted is the energy balance
-// over the frame, which those local errors move by under 2 %.
+// The bust is NOT within 2 % relative RMS of brute (default scene, transport-fitted skin1: 4.95 /
+// 3.02 / 3.71 %, p95 8.1 / 3.5 / 1.7 % at 320x180; README, "How far a frame is from the physics",
+// has the heat map and the account region by region): the nose's shadowed side, where the reference
+// carries red light through the nose by 3-D distance (skin1's red reaches 25 mm) and texture space,
+// which spreads light only along the surface, cannot; and pixels at shadow-map edges. (The ear was
+// the reference's own error, light integrated over the head's surface buried inside the ear plate;
+// with that surface excluded, scene::buried_vertex_counts, the frame went from 6.39 / 4.21 / 4.23 %.)
+// What is asserted is the energy balance over the frame, which those local errors move by under 2 %.
 TEST_F(ReferenceComparison, BustEnergyWithinTwoPercentOfBrute) {
     const scene::Scene s = scene::default_scene();
     const reference::ReferenceFrame ref = brute(s, 320, 180, 1024);
