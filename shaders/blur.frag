@@ -22,8 +22,15 @@ layout(location = 0) out vec4 out_color;
 
 void main() {
     vec2 uv = gl_FragCoord.xy / pc.target_size;
-    vec2 mm_per_uv = pc.use_stretch_map != 0 ? texture(stretch_tex, uv).xy : pc.constant_stretch;
+    vec4 stretch = texture(stretch_tex, uv);
+    vec2 mm_per_uv = pc.use_stretch_map != 0 ? stretch.xy : pc.constant_stretch;
     vec2 step_uv = pc.direction / max(dot(mm_per_uv, pc.direction), 1e-6);
+    // The profile is a function of 3-D distance; along a line of normal curvature kappa the chord
+    // 2 rho sin(s / 2 rho) is shorter than the arc s, so over the surface the kernel is wider than
+    // the profile: to first order in x = v kappa^2 its variance is v (1 + x / 2) (frame_plan.cpp),
+    // and level k adds v_k (1 + x_k / 2) - v_{k-1} (1 + x_{k-1} / 2) = dv (1 + (v_k + v_{k-1}) kappa^2 / 2).
+    float v0 = pc.chord_variance.x, v1 = pc.chord_variance.y;
+    float widening = 1.0 + 0.5 * (v0 + v1) * pow(dot(stretch.zw, pc.direction), 2.0);
     if (CURVATURE) {
         // Geodesic curvature of this pass' lines, kappa = d ln s_b / d a_mm, by central differences
         // of the stretch map one texel either side along the first pass' axis a; the variance
@@ -32,8 +39,9 @@ void main() {
         float s_plus = dot(texture(stretch_tex, uv + d).xy, pc.direction);
         float s_minus = dot(texture(stretch_tex, uv - d).xy, pc.direction);
         float kappa = log(max(s_plus, 1e-6) / max(s_minus, 1e-6)) / (2.0 * max(dot(mm_per_uv, pc.curvature_axis) / dot(pc.target_size, pc.curvature_axis), 1e-9));
-        step_uv *= sqrt(min(1.0 + pc.curvature_variance * kappa * kappa, 2.0));
+        widening += pc.curvature_variance * kappa * kappa;
     }
+    step_uv *= sqrt(min(widening, 2.0));
     vec4 sum = vec4(0.0);
     // Taps reaching no farther than the nearest seam read where they land (most texels).
     bool near_seam = CROSS_SEAMS && textureLod(seam_distance_tex, uv, 0.0).x <= length(step_uv) * pc.tap_reach_mm;
@@ -44,4 +52,13 @@ void main() {
     }
     vec2 rel = max(mm_per_uv / pc.constant_stretch, vec2(1e-6));  // constant_stretch: the atlas' typical
     out_color = sum * (pow(rel.x, pc.area_exponent.x) * pow(rel.y, pc.area_exponent.y));
+    if (CURVATURE) {
+        // The kernel's weight: over a curved surface the integral of R(3-D distance) is about
+        // N(v (kappa_u - kappa_v)^2), N(x) = 1 + x/8 + x^2/8 (1 on a sphere, more on a cylinder;
+        // frame_plan.cpp), the blur's is 1: the second pass of level k multiplies the radiance
+        // (not the area in alpha) by N_k / N_{k-1}.
+        float d2 = pow(stretch.z - stretch.w, 2.0);
+        float x0 = min(v0 * d2, 0.75), x1 = min(v1 * d2, 0.75);  // N's maximum on the circle, 1.17
+        out_color.rgb *= (1.0 + x1 / 8.0 + x1 * x1 / 8.0) / (1.0 + x0 / 8.0 + x0 * x0 / 8.0);
+    }
 }

@@ -23,5 +23,6 @@ layout(push_constant) uniform Push {
     vec2 curvature_axis;     // blur, second pass: the first pass' axis
     float curvature_variance;  // blur, second pass: v_k + v_{k-1} in mm^2 (0: no curvature widening)
     float tap_reach_mm;        // blur: the farthest tap's offset, mm
+    vec2 chord_variance;       // blur: (v_{k-1}, v_k) in mm^2 for the normal-curvature terms (0: none)
 } pc;
 #endif

@@ -716,6 +716,25 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             // of level k therefore adds v_k (1 + v_k kappa^2) - v_{k-1} (1 + v_{k-1} kappa^2)
             // = dv_k (1 + (v_k + v_{k-1}) kappa^2): its offsets are scaled by
             // sqrt(1 + (v_k + v_{k-1}) kappa^2), kappa from the stretch map at x (blur.frag).
+            // Normal curvature (extrinsic: the chord, not the arc). The profile is a function of 3-D
+            // distance, M(x) = int R(|x_i - x|) E dA, and texture space blurs by the distance along
+            // the surface. Along a line of normal curvature kappa = 1 / rho (stretch map z, w: the
+            // u- and v-lines' kappa_n from the interpolated normal) the chord to a point at arc s is
+            // c = 2 rho sin(s / 2 rho) = s - kappa^2 s^3 / 24 + ..., so a Gaussian of the chord,
+            // exp(-c^2 / 2v) = exp(-s^2 / 2v) (1 + kappa^2 s^4 / (24 v) + ...), is wider along the
+            // surface: its variance is v (1 + x / 2) to first order in x = v kappa^2 (Gaussian
+            // moments <s^4> = 3 v^2, <s^6> = 15 v^3; the exact ratio on a circle is 1.057 at x = 0.1,
+            // 1.26 at 0.3: the second-order term was tried and made the 8 mm sphere worse against
+            // brute and the bust no better, the chord kernel's tail being heavier than a Gaussian's).
+            // Level k adds v_k (1 + x_k / 2) - v_{k-1} (1 + x_{k-1} / 2): both passes scale their
+            // offsets by sqrt(1 + (v_k + v_{k-1}) kappa_n^2 / 2), kappa_n of their own lines
+            // (chord_variance_mm2 = (v_{k-1}, v_k)). Its integral: on a sphere of radius rho exactly
+            // the plane's (c dc = rho^2 sin t dt), but 1 + v kappa^2 / 8 + ... on a cylinder (the
+            // circle's N(x), 1 + x/8 + x^2/8 to 1 % up to x = 0.75, its maximum 1.17 near x = 1);
+            // to first order 1 + v (kappa_1 - kappa_2)^2 / 8 in the principal curvatures, which the
+            // blur's normalised weights (integral 1) leave out. The second pass of level k multiplies
+            // the radiance (not alpha, the area) by N(v_k d2) / N(v_{k-1} d2), d2 = (kappa_u - kappa_v)^2
+            // (the twist kappa_uv, UV lines oblique to the principal directions, is left out).
             lv.v_first = v_first;
             const std::array<PassKind, 2> order = lv.v_first ? std::array{PassKind::BlurV, PassKind::BlurU}
                                                              : std::array{PassKind::BlurU, PassKind::BlurV};
@@ -741,6 +760,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                 b.area_exponent[first_axis] = first ? -1.0f : 1.0f;       // s_a^-1 at z, s_a^+1 at x
                 b.area_exponent[second_axis] = first ? 0.5f : -0.5f;      // s_b^(1/2) at z, s_b^(-1/2) at x
                 if (!first) b.curvature_variance_mm2 = term.variance_mm2 + prev_var;
+                b.chord_variance_mm2 = {prev_var, term.variance_mm2};
                 b.why = gname + ": adds " + fmt(lv.increment_mm2) + " mm^2, " + std::to_string(texel_taps.size()) +
                         "-texel kernel in " + std::to_string(b.taps.size()) + " bilinear fetches, " + size_note;
                 if (first && lv.v_first)

@@ -156,6 +156,10 @@ struct PlannedPass {
     // Second blur pass of a pair: its lines' geodesic curvature kappa (measured along the first
     // pass' axis) widens its variance by 1 + curvature_variance_mm2 kappa^2 (see make_frame_plan).
     double curvature_variance_mm2 = 0;
+    // Both passes: (v_{k-1}, v_k), the variances before and after the level, for the widening by the
+    // normal curvature of the pass' lines and (second pass) the weight of the 3-D distance's
+    // kernel on a curved surface (see make_frame_plan; zero: none).
+    std::array<double, 2> chord_variance_mm2{0, 0};
     // Screen-space passes: the pixels they touch (x, y, width, height; the object's projected
     // bounds, so the cost follows the pixels it covers) and the depth difference beyond which a
     // tap is not on the centre's surface (mm).

@@ -61,6 +61,7 @@ struct PostPush {
     glm::vec2 curvature_axis; // the first pass' axis (the second pass measures its lines' curvature along it)
     float curvature_variance; // PlannedPass::curvature_variance_mm2 (0: none)
     float tap_reach_mm;       // blur: the farthest tap's offset (the seam test, blur.frag)
+    glm::vec2 chord_variance; // PlannedPass::chord_variance_mm2 (0: none)
 };
 
 // shaders/screen_common.glsl's push block.

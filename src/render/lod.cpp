@@ -32,7 +32,7 @@ constexpr double kTextureMsPerFetch = 13.5e-6, kScreenMsPerFetch = 5.6e-6;
 }  // namespace
 
 // Measured by tools/lod-table (build/bin/lod-table --size 320x180, lavapipe, one run, after
-// issue 8's edge-resolved shadows for the sub-texel and sub-pixel Gaussians): the
+// issue 8's edge-resolved shadows and the blur's normal-curvature terms): the
 // default scene's bust (skin1, sigma_w 2.88 mm) with the camera moved along its line of sight, so
 // the pixel footprint is the variable; each cheaper method's frame against texture space's at the
 // plan's size, relative RMS of the diffuse radiance (sss-bench's measure, worst channel, silhouette
@@ -44,18 +44,18 @@ constexpr double kTextureMsPerFetch = 13.5e-6, kScreenMsPerFetch = 5.6e-6;
 // is local diffuse.
 const std::vector<LodSample>& lod_error_table() {
     static const std::vector<LodSample> table = {
-        {0.0262, 0.1187, 0.0235},  // factor 0.25: pixel 0.075 mm, 56575 pixels
-        {0.1063, 0.1155, 0.0500},  // factor 0.35: pixel 0.306 mm, 51350 pixels
-        {0.2410, 0.0926, 0.0535},  // factor 0.50: pixel 0.695 mm, 31883 pixels
-        {0.3822, 0.0599, 0.0580},  // factor 0.70: pixel 1.101 mm, 19687 pixels
-        {0.5769, 0.0580, 0.0553},  // factor 1.00: pixel 1.662 mm, 10028 pixels
-        {0.8272, 0.0576, 0.0233},  // factor 1.40: pixel 2.383 mm, 4999 pixels
-        {1.1961, 0.0571, 0.0204},  // factor 2.00: pixel 3.446 mm, 2378 pixels
-        {1.6838, 0.0553, 0.0217},  // factor 2.80: pixel 4.852 mm, 1165 pixels
-        {2.4122, 0.0688, 0.0684},  // factor 4.00: pixel 6.951 mm, 550 pixels
-        {3.3815, 0.0593, 0.0548},  // factor 5.60: pixel 9.743 mm, 267 pixels
-        {4.8339, 0.0689, 0.0636},  // factor 8.00: pixel 13.928 mm, 116 pixels
-        {9.6720, 0.0849, 0.0703},  // factor 16.00: pixel 27.869 mm, 21 pixels
+        {0.0262, 0.1209, 0.0241},  // factor 0.25: pixel 0.075 mm, 56575 pixels
+        {0.1063, 0.1247, 0.0621},  // factor 0.35: pixel 0.306 mm, 51350 pixels
+        {0.2410, 0.0992, 0.0532},  // factor 0.50: pixel 0.695 mm, 31883 pixels
+        {0.3822, 0.0672, 0.0527},  // factor 0.70: pixel 1.101 mm, 19687 pixels
+        {0.5769, 0.0650, 0.0484},  // factor 1.00: pixel 1.662 mm, 10028 pixels
+        {0.8272, 0.0642, 0.0269},  // factor 1.40: pixel 2.383 mm, 4999 pixels
+        {1.1961, 0.0646, 0.0264},  // factor 2.00: pixel 3.446 mm, 2378 pixels
+        {1.6838, 0.0625, 0.0251},  // factor 2.80: pixel 4.852 mm, 1165 pixels
+        {2.4122, 0.0797, 0.0791},  // factor 4.00: pixel 6.951 mm, 550 pixels
+        {3.3815, 0.0637, 0.0594},  // factor 5.60: pixel 9.743 mm, 267 pixels
+        {4.8339, 0.0751, 0.0703},  // factor 8.00: pixel 13.928 mm, 116 pixels
+        {9.6720, 0.0909, 0.0771},  // factor 16.00: pixel 27.869 mm, 21 pixels
     };
     return table;
 }

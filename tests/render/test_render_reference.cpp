@@ -1,6 +1,7 @@
 // GPU texture-space frames against the CPU reference (brute force: probe-ray Monte Carlo of the
 // diffusion integral with exact visibility and the same profile), diffuse radiance over the
 // objects' interior pixels (reference::interior_mask, reference::compare_images).
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -82,6 +83,54 @@ TEST_F(ReferenceComparison, BustEnergyWithinTwoPercentOfBrute) {
     print("bust 320x180, transmission forced on", compare(gpu_diffuse(s, 320, 180, render::Transmission::On), ref, 320, 180));
     EXPECT_GT(c.pixels, 5000u);
     for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(c.channel[ch].mean_ratio, 1.0, 0.02) << "channel " << ch;
+}
+
+// Curvature: the profile is a function of 3-D distance, and over a sphere of radius 8 mm (a nose's
+// curvature; skin1's red reaches 25 mm) the chord is much shorter than the way along the surface
+// that texture space blurs: light crosses the terminator farther, and less stays on the lit side.
+// The blur's normal-curvature terms (frame_plan.cpp, "Normal curvature") widen each Gaussian by
+// 1 + v kappa^2 / 2. Asserted against brute, red (the wide channel), energy over the pixels whose
+// surface is well into the shadow (n.l < -0.3: 2.4 mm or more past the terminator, where only
+// the wide Gaussians reach) and over the lit side (n.l > 0.3), from the sphere's closed-form
+// intersection with each pixel's ray. Without the terms: 0.902 and 1.0085 (this test); with them
+// 1.026 and 1.0009 (192^2, brute 4096 samples: 0.916, 1.0075 against 1.035, 1.0001). Transmission is off: the plan turns it on for a sphere this
+// thin, and it adds light from the back that brute's integral, over the whole surface by 3-D
+// distance, already holds (left as a note in the README). The band between (the terminator) has an
+// excess of its own in every channel, blue too (GPU 1.075 of brute at n.l in -0.3..-0.1), not the
+// blur's: not asserted.
+TEST_F(ReferenceComparison, SmallSphereCarriesLightAcrossTheTerminatorByChordDistance) {
+    const scene::Scene s = scene::load_scene_file(std::string(SKIN_SOURCE_DIR) + "/assets/scenes/small-sphere.json");
+    const uint32_t n = 128;
+    const reference::ReferenceFrame ref = brute(s, n, n, 2048);
+    const scene::ImageRgba32f gpu = gpu_diffuse(s, n, n, render::Transmission::Off);
+    const std::vector<bool> interior = reference::interior_mask(ref.object_id, n, n);
+    const glm::vec3 eye = s.camera.position, to_light = -glm::normalize(s.lights[0].direction);
+    const float radius = 8.0f, t = std::tan(glm::radians(0.5f * s.camera.fov_y_deg));
+    double gpu_sum[2] = {0, 0}, ref_sum[2] = {0, 0};
+    int count[2] = {0, 0};
+    for (uint32_t y = 0; y < n; ++y)
+        for (uint32_t x = 0; x < n; ++x) {
+            const size_t i = size_t(y) * n + x;
+            if (!interior[i]) continue;
+            // The camera looks down -z from (0, 0, 64) with a square frame.
+            const glm::vec3 d = glm::normalize(glm::vec3((2.0f * (float(x) + 0.5f) / float(n) - 1.0f) * t,
+                                                         (1.0f - 2.0f * (float(y) + 0.5f) / float(n)) * t, -1.0f));
+            const float b = glm::dot(eye, d), disc = b * b - (glm::dot(eye, eye) - radius * radius);
+            if (disc <= 0) continue;
+            const float n_dot_l = glm::dot((eye + (-b - std::sqrt(disc)) * d) / radius, to_light);
+            const int band = n_dot_l < -0.3f ? 0 : n_dot_l > 0.3f ? 1 : -1;
+            if (band < 0) continue;
+            gpu_sum[band] += gpu.rgba[4 * i];
+            ref_sum[band] += ref.diffuse.rgba[4 * i];
+            ++count[band];
+        }
+    const double shadow = gpu_sum[0] / ref_sum[0], lit = gpu_sum[1] / ref_sum[1];
+    std::printf("small sphere %ux%u, red GPU / brute: shadowed side (n.l < -0.3, %d pixels) %.4f, lit side (n.l > 0.3, %d pixels) %.4f\n",
+                n, n, count[0], shadow, count[1], lit);
+    EXPECT_GT(count[0], 300);
+    EXPECT_GT(count[1], 1500);
+    EXPECT_NEAR(shadow, 1.0, 0.05);
+    EXPECT_NEAR(lit, 1.0, 0.004);
 }
 
 // Several objects far apart: the shadow map must cover every one of them. Issue 9's crowd (16
