@@ -14,8 +14,10 @@ struct BlurTap {
 // exp(-x^2 / 2s^2) normalised to 1, with s chosen so the kernel's discrete variance
 // sum_i w_i x_i^2 equals `variance_mm2` exactly. Because variances add under convolution
 // (G(v1) * G(v2) = G(v1 + v2)), a chain of such kernels reaches each Gaussian's variance
-// exactly, whatever the spacing and the truncation. n = ceil(half_width_sigmas * sigma / spacing),
-// at least 1, at most max_half_taps.
+// exactly, whatever the spacing and the truncation, as long as the taps can hold it: n =
+// ceil(half_width_sigmas * sigma / spacing), at least 1, at most max_half_taps, and a variance
+// beyond that of uniform weights on n taps is clamped to it. Callers space the taps so that n
+// need not be clamped (frame_plan.cpp: every m-th texel when 2.5 sigma is more taps than a pass has).
 // half_offset: taps at (i + 1/2) * spacing_mm instead (an even count, no centre tap), for passes
 // whose output samples lie on the source's texel boundaries (a pass that halves the resolution).
 std::vector<BlurTap> make_blur_taps(double variance_mm2, double spacing_mm, int max_half_taps,

@@ -742,9 +742,22 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             for (int pass_index = 0; pass_index < 2; ++pass_index) {
                 const PassKind kind = order[pass_index];
                 const bool u = kind == PassKind::BlurU, first = pass_index == 0;
-                const double spacing = (u ? st.mm_per_uv_u : st.mm_per_uv_v) / prev_size;
-                const auto texel_taps = make_blur_taps(lv.increment_mm2, spacing, kMaxHalfTaps, kKernelHalfWidthSigmas,
-                                                       halves);
+                // Taps on the source's texels, h apart, paired into bilinear fetches, up to 2 kMaxHalfTaps
+                // a side (2 kMaxHalfTaps + 1 fetches). A wider kernel (2.5 sigma beyond that: a level
+                // whose size drops far below its source's, a small object's atlas) takes every m-th
+                // texel, unpaired, kMaxHalfTaps a side: clamping the count instead cut the kernel
+                // (an 8 mm sphere at 1024^2: 0.77 of the 0.93 mm^2 asked, taps to 1.5 sigma).
+                const double h = (u ? st.mm_per_uv_u : st.mm_per_uv_v) / prev_size;
+                const double reach_texels = kKernelHalfWidthSigmas * std::sqrt(lv.increment_mm2) / h;
+                const bool strided = reach_texels > 2 * kMaxHalfTaps + 1e-9;
+                const double stride = strided ? std::ceil(reach_texels / kMaxHalfTaps - 1e-9) : 1.0;
+                const double spacing = h * stride;
+                if (strided && stride * h > std::sqrt(prev_var))
+                    op.notes.push_back(gname + ": " + pass_kind_name(kind) + " taps " + fmt(stride) +
+                                       " texels apart, farther than the source's blur (sigma " + fmt(std::sqrt(prev_var)) +
+                                       " mm): it is sampled sparsely and may alias");
+                const auto texel_taps = make_blur_taps(lv.increment_mm2, spacing, strided ? kMaxHalfTaps : 2 * kMaxHalfTaps,
+                                                       kKernelHalfWidthSigmas, halves);
                 PlannedPass b{kind, std::string(pass_kind_name(kind)) + tag + "[" + std::to_string(level) + "]"};
                 b.object = oi;
                 b.level = level;
@@ -756,13 +769,14 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                 b.reads = {sampled(first ? prev : temp), sampled(stretch)};
                 b.writes = {color_target(out)};
                 if (first) temp = out;
-                b.taps = pair_for_bilinear(texel_taps);
+                b.taps = strided ? texel_taps : pair_for_bilinear(texel_taps);
                 b.area_exponent[first_axis] = first ? -1.0f : 1.0f;       // s_a^-1 at z, s_a^+1 at x
                 b.area_exponent[second_axis] = first ? 0.5f : -0.5f;      // s_b^(1/2) at z, s_b^(-1/2) at x
                 if (!first) b.curvature_variance_mm2 = term.variance_mm2 + prev_var;
                 b.chord_variance_mm2 = {prev_var, term.variance_mm2};
                 b.why = gname + ": adds " + fmt(lv.increment_mm2) + " mm^2, " + std::to_string(texel_taps.size()) +
-                        "-texel kernel in " + std::to_string(b.taps.size()) + " bilinear fetches, " + size_note;
+                        (strided ? "-tap kernel " + fmt(stride) + " texels apart in " : "-texel kernel in ") +
+                        std::to_string(b.taps.size()) + " bilinear fetches, " + size_note;
                 if (first && lv.v_first)
                     b.why += "; runs before blur-u: |dP/dv| varies less over the atlas (ln spread " +
                              fmt(st.ln_stretch_spread_v, 2) + ") than |dP/du| (" + fmt(st.ln_stretch_spread_u, 2) + ")";

@@ -49,9 +49,8 @@ struct EdgeSample {
     std::array<double, 3> analytic;    // sum_k w_k Phi(d / sigma_k) / sum_k w_k
 };
 
-std::vector<EdgeSample> edge_response(glm::vec2 uv_scale, bool across_v, bool stretch_correction, int edge_texel) {
-    constexpr int kTex = 512;
-    const auto profile = test_profile();
+std::vector<EdgeSample> edge_response(glm::vec2 uv_scale, bool across_v, bool stretch_correction, int edge_texel,
+                                      const sss::DiffusionProfile& profile = test_profile(), int kTex = 512) {
     auto scene = slab_scene(profile, uv_scale, across_v ? 100.0f : 25.0f);
     auto& mat = scene.objects[0].material;
     mat.albedo_texture = edge_texture(kTex, across_v, edge_texel);
@@ -145,6 +144,21 @@ TEST_F(GpuTest, EdgeResponseMatchesErfSumAlongV) {
     const auto samples = edge_response({1, 1}, true, true, 256);
     ASSERT_GT(samples.size(), 100u);
     std::printf("edge along v: %zu samples, max |error| = %.4f of the plateau\n", samples.size(), max_error(samples));
+    EXPECT_LE(max_error(samples), 0.02);
+}
+
+// One wide Gaussian (sigma 2 mm) on a fine atlas (1024^2 over 100 mm: 2.5 sigma is 51 texels): the
+// kernel needs more taps than a pass has, so they go every 4th texel. The taps were clamped to 15
+// a side before, which cut the kernel at 0.73 sigma and left it 0.19 of its variance (an 8 mm
+// sphere with skin1 at 1024^2 had a level at 0.82 of its variance). Before: 17.6 % of the plateau.
+TEST_F(GpuTest, EdgeResponseOfAWideGaussianOnAFineAtlasMatchesErf) {
+    sss::DiffusionProfile wide;
+    wide.eta = 1.4;
+    wide.gaussians = {{4.0, {0.5, 0.5, 0.5}}};
+    const auto samples = edge_response({1, 1}, false, true, 512, wide, 1024);
+    ASSERT_GT(samples.size(), 50u);
+    std::printf("wide Gaussian, edge along u at 1024^2: %zu samples, max |error| = %.4f of the plateau\n", samples.size(),
+                max_error(samples));
     EXPECT_LE(max_error(samples), 0.02);
 }
 
