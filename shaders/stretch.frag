@@ -3,9 +3,9 @@
 // Stretch map: mm of surface per unit of u and of v, |dP/du| and |dP/dv|. In UV-space
 // rasterisation screen x follows u, so dP/du = dFdx(P) * width (one pixel is 1/width of u).
 // z, w: the normal curvature of the u- and of the v-line, kappa_n = (dN . dP) / (dP . dP) in 1/mm
-// (the second fundamental form along the line, do Carmo 3-2; positive where the surface bends away
-// from its normal's side, i.e. convex), from the interpolated vertex normal: the mesh's own
-// bending, not the normal map's. The blur widens and weights its kernel by it (blur.frag).
+// (the shape operator along the line; with outward normals positive where the surface is convex,
+// 1 / r on a sphere), from the interpolated vertex normal: the mesh's own bending, not the normal
+// map's. The blur widens and weights its kernel by it (blur.frag).
 // A covered texel has x > 0 (dilate.frag); empty ones stay cleared to 0.
 #include "common.glsl"
 
@@ -21,7 +21,7 @@ void main() {
     vec3 P_mm = in_world * object.misc.x;
     vec3 dPu = dFdx(P_mm), dPv = dFdy(P_mm);
     vec3 N = normalize(in_normal);
-    float kappa_u = -dot(dFdx(N), dPu) / max(dot(dPu, dPu), 1e-30);
-    float kappa_v = -dot(dFdy(N), dPv) / max(dot(dPv, dPv), 1e-30);
+    float kappa_u = dot(dFdx(N), dPu) / max(dot(dPu, dPu), 1e-30);
+    float kappa_v = dot(dFdy(N), dPv) / max(dot(dPv, dPv), 1e-30);
     out_stretch = vec4(length(dPu) * pc.target_size.x, length(dPv) * pc.target_size.y, kappa_u, kappa_v);
 }

@@ -244,6 +244,63 @@ TEST_F(GpuTest, SphereConservesEnergyThroughTheGaussianChain) {
     EXPECT_NEAR(surface / (4.0 * std::numbers::pi * 50.0 * 50.0), 1.0, 0.02);
 }
 
+// The stretch map's z, w: the normal curvature of the u- and v-lines (the blur's chord terms). On a
+// sphere every line bends with 1 / r (closed form, outward normals: +1 / r); on a flat slab 0.
+// Texels within 20 degrees of a pole are left out (the lines' own geodesic curvature there is
+// large and the interpolated normal's derivative across one texel is a chord of a small circle).
+TEST_F(GpuTest, StretchMapHoldsTheNormalCurvatureOfTheUvLines) {
+    const auto profile = test_profile();
+    for (const float radius : {8.0f, 50.0f}) {
+        scene::Scene scene = slab_scene(profile, {1, 1}, 120.0f);
+        scene.objects[0].name = "sphere";
+        scene.objects[0].mesh = scene::make_sphere(radius, 128);
+        render::Renderer r(context(), scene);
+        render::RenderOptions o;
+        o.width = o.height = 64;
+        o.irradiance_size = 256;
+        o.specular = false;
+        r.render(r.plan(o));
+        const auto stretch = r.read_resource("stretch[sphere]");
+        std::vector<double> ku, kv;
+        for (int y = 0; y < stretch.height; ++y) {
+            const double polar = std::numbers::pi * (y + 0.5) / stretch.height;  // v runs pole to pole
+            if (polar < 0.35 || polar > std::numbers::pi - 0.35) continue;
+            for (int x = 0; x < stretch.width; ++x) {
+                const glm::vec4 s = pixel(stretch, x, y);
+                if (s.x <= 0.0f) continue;
+                ku.push_back(s.z * radius);
+                kv.push_back(s.w * radius);
+            }
+        }
+        ASSERT_GT(ku.size(), 1000u);
+        for (auto* k : {&ku, &kv}) std::sort(k->begin(), k->end());
+        auto q = [](const std::vector<double>& v, double f) { return v[size_t(f * double(v.size() - 1))]; };
+        std::printf("sphere r = %.0f mm: kappa_u r 5/50/95 %% = %.4f / %.4f / %.4f, kappa_v r = %.4f / %.4f / %.4f (%zu texels)\n",
+                    radius, q(ku, 0.05), q(ku, 0.5), q(ku, 0.95), q(kv, 0.05), q(kv, 0.5), q(kv, 0.95), ku.size());
+        for (auto* k : {&ku, &kv}) {
+            EXPECT_NEAR(q(*k, 0.05), 1.0, 0.01);
+            EXPECT_NEAR(q(*k, 0.95), 1.0, 0.01);
+        }
+    }
+    // A flat slab: no normal curvature anywhere.
+    scene::Scene flat = slab_scene(profile, {1, 1}, 100.0f);
+    render::Renderer r(context(), flat);
+    render::RenderOptions o;
+    o.width = o.height = 64;
+    o.irradiance_size = 256;
+    o.specular = false;
+    r.render(r.plan(o));
+    const auto stretch = r.read_resource("stretch[" + flat.objects[0].name + "]");
+    double worst = 0;
+    for (int y = 0; y < stretch.height; ++y)
+        for (int x = 0; x < stretch.width; ++x) {
+            const glm::vec4 s = pixel(stretch, x, y);
+            if (s.x > 0.0f) worst = std::max({worst, double(std::abs(s.z)), double(std::abs(s.w))});
+        }
+    std::printf("flat slab: largest |kappa_n| = %.3g 1/mm\n", worst);
+    EXPECT_LT(worst, 1e-4);
+}
+
 // The shipped transport-fitted skin1 profile on a flat slab lit at normal incidence: the rendered
 // radiance at normal view and at 60 degrees must match the project's Monte Carlo radiance in those
 // directions within 3 % (the MC tallies exit directions; the reference run here is independent of
