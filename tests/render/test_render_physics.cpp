@@ -250,17 +250,18 @@ TEST_F(GpuTest, SphereConservesEnergyThroughTheGaussianChain) {
 // large and the interpolated normal's derivative across one texel is a chord of a small circle).
 TEST_F(GpuTest, StretchMapHoldsTheNormalCurvatureOfTheUvLines) {
     const auto profile = test_profile();
-    for (const float radius : {8.0f, 50.0f}) {
-        scene::Scene scene = slab_scene(profile, {1, 1}, 120.0f);
-        scene.objects[0].name = "sphere";
-        scene.objects[0].mesh = scene::make_sphere(radius, 128);
+    auto stretch_map = [](const scene::Scene& scene) {  // one small frame makes the object's stretch map
         render::Renderer r(context(), scene);
         render::RenderOptions o;
         o.width = o.height = 64;
         o.irradiance_size = 256;
-        o.specular = false;
         r.render(r.plan(o));
-        const auto stretch = r.read_resource("stretch[sphere]");
+        return r.read_resource("stretch[" + scene.objects[0].name + "]");
+    };
+    for (const float radius : {8.0f, 50.0f}) {
+        scene::Scene scene = slab_scene(profile, {1, 1}, 120.0f);
+        scene.objects[0].mesh = scene::make_sphere(radius, 128);
+        const auto stretch = stretch_map(scene);
         std::vector<double> ku, kv;
         for (int y = 0; y < stretch.height; ++y) {
             const double polar = std::numbers::pi * (y + 0.5) / stretch.height;  // v runs pole to pole
@@ -283,14 +284,7 @@ TEST_F(GpuTest, StretchMapHoldsTheNormalCurvatureOfTheUvLines) {
         }
     }
     // A flat slab: no normal curvature anywhere.
-    scene::Scene flat = slab_scene(profile, {1, 1}, 100.0f);
-    render::Renderer r(context(), flat);
-    render::RenderOptions o;
-    o.width = o.height = 64;
-    o.irradiance_size = 256;
-    o.specular = false;
-    r.render(r.plan(o));
-    const auto stretch = r.read_resource("stretch[" + flat.objects[0].name + "]");
+    const auto stretch = stretch_map(slab_scene(profile, {1, 1}, 100.0f));
     double worst = 0;
     for (int y = 0; y < stretch.height; ++y)
         for (int x = 0; x < stretch.width; ++x) {
