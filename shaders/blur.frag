@@ -30,7 +30,8 @@ void main() {
     // the profile: to first order in x = v kappa^2 its variance is v (1 + x / 2) (frame_plan.cpp),
     // and level k adds v_k (1 + x_k / 2) - v_{k-1} (1 + x_{k-1} / 2) = dv (1 + (v_k + v_{k-1}) kappa^2 / 2).
     float v0 = pc.chord_variance.x, v1 = pc.chord_variance.y;
-    float widening = 1.0 + 0.5 * (v0 + v1) * pow(dot(stretch.zw, pc.direction), 2.0);
+    float kappa_n = dot(stretch.zw, pc.direction);  // signed (concave < 0): squared, not pow (undefined for x < 0)
+    float widening = 1.0 + 0.5 * (v0 + v1) * kappa_n * kappa_n;
     if (CURVATURE) {
         // Geodesic curvature of this pass' lines, kappa = d ln s_b / d a_mm, by central differences
         // of the stretch map one texel either side along the first pass' axis a; the variance
@@ -57,7 +58,7 @@ void main() {
         // N(v (kappa_u - kappa_v)^2), N(x) = 1 + x/8 + x^2/8 (1 on a sphere, more on a cylinder;
         // frame_plan.cpp), the blur's is 1: the second pass of level k multiplies the radiance
         // (not the area in alpha) by N_k / N_{k-1}.
-        float d2 = pow(stretch.z - stretch.w, 2.0);
+        float d2 = (stretch.z - stretch.w) * (stretch.z - stretch.w);
         float x0 = min(v0 * d2, 0.75), x1 = min(v1 * d2, 0.75);  // N's maximum on the circle, 1.17
         out_color.rgb *= (1.0 + x1 / 8.0 + x1 * x1 / 8.0) / (1.0 + x0 / 8.0 + x0 * x0 / 8.0);
     }

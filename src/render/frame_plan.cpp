@@ -772,8 +772,10 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                 b.taps = strided ? texel_taps : pair_for_bilinear(texel_taps);
                 b.area_exponent[first_axis] = first ? -1.0f : 1.0f;       // s_a^-1 at z, s_a^+1 at x
                 b.area_exponent[second_axis] = first ? 0.5f : -0.5f;      // s_b^(1/2) at z, s_b^(-1/2) at x
-                if (!first) b.curvature_variance_mm2 = term.variance_mm2 + prev_var;
-                b.chord_variance_mm2 = {prev_var, term.variance_mm2};
+                if (options.stretch_correction) {  // both curvature terms belong to the stretch correction
+                    if (!first) b.curvature_variance_mm2 = term.variance_mm2 + prev_var;
+                    b.chord_variance_mm2 = {prev_var, term.variance_mm2};
+                }
                 b.why = gname + ": adds " + fmt(lv.increment_mm2) + " mm^2, " + std::to_string(texel_taps.size()) +
                         (strided ? "-tap kernel " + fmt(stride) + " texels apart in " : "-texel kernel in ") +
                         std::to_string(b.taps.size()) + " bilinear fetches, " + size_note;

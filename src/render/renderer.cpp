@@ -1030,9 +1030,8 @@ void Renderer::PassRecording::blur() {
     push.use_stretch_map = plan.options.stretch_correction ? 1 : 0;
     push.area_exponent = glm::vec2(pass.area_exponent[0], pass.area_exponent[1]);
     push.curvature_axis = pass.kind == PassKind::BlurU ? glm::vec2(0, 1) : glm::vec2(1, 0);
-    push.curvature_variance = plan.options.stretch_correction ? float(pass.curvature_variance_mm2) : 0.0f;
-    if (plan.options.stretch_correction)
-        push.chord_variance = glm::vec2(float(pass.chord_variance_mm2[0]), float(pass.chord_variance_mm2[1]));
+    push.curvature_variance = float(pass.curvature_variance_mm2);  // 0 without stretch correction (the plan)
+    push.chord_variance = glm::vec2(float(pass.chord_variance_mm2[0]), float(pass.chord_variance_mm2[1]));
     if (!plan.options.stretch_correction)  // one isotropic scale for the whole atlas
         push.constant_stretch = glm::vec2(float(std::sqrt(st.mm_per_uv_u * st.mm_per_uv_v)));
     // The tap count is a specialisation constant: a loop of fixed length is unrolled,
