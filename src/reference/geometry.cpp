@@ -125,6 +125,13 @@ SurfaceHit SceneGeometry::surface_at(int object, uint32_t tri, float b1, float b
     h.tangent = b0 * d.tangents[i0] + b1 * d.tangents[i1] + b2 * d.tangents[i2];
     h.tangent.w = d.tangents[i0].w;
     h.uv = b0 * d.uvs[i0] + b1 * d.uvs[i1] + b2 * d.uvs[i2];
+    h.shadow_origin = h.position;
+    const float b[3] = {b0, b1, b2};
+    const uint32_t vi[3] = {i0, i1, i2};
+    for (int k = 0; k < 3; ++k) {
+        const glm::vec3& nk = d.normals[vi[k]];
+        h.shadow_origin -= b[k] * std::min(0.0f, glm::dot(h.position - d.positions[vi[k]], nk)) * nk;
+    }
     return h;
 }
 

@@ -26,6 +26,14 @@ struct SurfaceHit {
     glm::vec3 normal{0};            // interpolated vertex normal, unit, world
     glm::vec4 tangent{1, 0, 0, 1};  // world xyz (not normalised), w = bitangent sign
     glm::vec2 uv{0};
+    // Where shadow rays start: the point moved onto the smooth surface that the vertex normals
+    // describe (Hanika 2021, "Hacking the shadow terminator", Ray Tracing Gems II ch. 4): each
+    // vertex's tangent plane lifts the point when it lies below it, p' = p - sum_i b_i min(0,
+    // (p - p_i).n_i) n_i. A faceted mesh's flat triangle otherwise shadows itself near the
+    // terminator where its interpolated normal still faces the light (a jagged, facet-shaped
+    // terminator); the shading, the GPU's shadow map (normal offset) and the diffusion all treat the
+    // surface as smooth. 0 lift on flat or concave parts.
+    glm::vec3 shadow_origin{0};
 };
 
 // A point on an object's surface drawn uniformly by area.

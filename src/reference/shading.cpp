@@ -104,10 +104,11 @@ glm::vec3 Shading::light_irradiance(int li, const SurfaceHit& hit, glm::vec3& L)
     // A light the scene marks as casting no shadows is unshadowed by definition (the GPU gives it
     // no shadow map); every other light gets exact visibility instead of a shadow map.
     if (E == glm::vec3(0.0f) || !light.cast_shadows) return E;
-    // Exact visibility: a shadow ray from just above the surface (geometric normal side facing L).
+    // Exact visibility: a shadow ray from just above the smooth surface (SurfaceHit::shadow_origin;
+    // geometric normal side facing L).
     const float eps = geometry_.ray_epsilon();
     const glm::vec3 ng = glm::dot(hit.geometric_normal, L) >= 0 ? hit.geometric_normal : -hit.geometric_normal;
-    const glm::vec3 o = hit.position + ng * (8.0f * eps);
+    const glm::vec3 o = hit.shadow_origin + ng * (8.0f * eps);
     if (geometry_.occluded(o, L, 0.0f, t_max)) return glm::vec3(0.0f);
     return E;
 }

@@ -104,6 +104,42 @@ TEST(ReferenceBrute, ShadowEdgeMatchesTheErfSumOfEveryGaussian) {
     EXPECT_LT(err, 0.005);
 }
 
+TEST(ReferenceVisibility, ACoarseConvexBodyDoesNotShadowItselfWhereItsNormalsFaceTheLight) {
+    // A smooth convex body cannot shadow itself: every point whose normal faces the light is lit.
+    // A 16-segment sphere's flat triangles do shadow themselves near the terminator, where the
+    // interpolated normal still faces the light but the facet (or its neighbour) does not: the
+    // shadow ray must start on the smooth surface the normals describe (SurfaceHit::shadow_origin).
+    scene::Scene s;
+    s.origin = "test:coarse-sphere";
+    scene::Light l;
+    l.direction = glm::normalize(glm::vec3(0.9f, -0.3f, -0.3f));
+    l.cast_shadows = true;
+    s.lights.push_back(l);
+    scene::Object ball;
+    ball.name = "ball";
+    ball.mesh = scene::make_sphere(10.0f, 16);
+    ball.material.profile = gpugems_profile();
+    s.objects.push_back(ball);
+    reference::SceneGeometry geo(s);
+    reference::Shading shading(geo);
+    const glm::vec3 L = -l.direction;
+    size_t facing = 0, shadowed = 0, flat_shadowed = 0;
+    for (const reference::SurfacePoint& p : geo.sample_surface(0, 40000, 7)) {
+        if (glm::dot(p.hit.normal, L) < 0.01f) continue;
+        ++facing;
+        glm::vec3 to_light;
+        if (shading.light_irradiance(0, p.hit, to_light) == glm::vec3(0.0f)) ++shadowed;
+        // The same ray from the flat triangle, as before the smooth origin.
+        const glm::vec3 ng = glm::dot(p.hit.geometric_normal, L) >= 0 ? p.hit.geometric_normal : -p.hit.geometric_normal;
+        if (geo.occluded(p.hit.position + ng * (8.0f * geo.ray_epsilon()), L, 0.0f, 1e30f)) ++flat_shadowed;
+    }
+    std::printf("16-segment sphere: %zu points facing the light, shadowed from the smooth surface %zu, from the flat "
+                "triangles %zu\n", facing, shadowed, flat_shadowed);
+    EXPECT_GT(facing, 15000u);
+    EXPECT_GT(flat_shadowed, facing / 200);  // the facet terminator the test is about exists
+    EXPECT_EQ(shadowed, 0u);
+}
+
 TEST(ReferenceBrute, ConvergesAsSamplesRise) {
     const auto p = gpugems_profile();
     const scene::Scene s = edge_scene(p);
