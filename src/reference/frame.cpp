@@ -1,5 +1,6 @@
 #include "reference/frame.h"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -88,8 +89,10 @@ ReferenceFrame render_reference(const scene::Scene& sc, const ReferenceOptions& 
         ds.sample_spacing_mm = opt.sample_spacing_mm;
         ds.max_surface_samples = opt.max_surface_samples;
         ds.epsilon = opt.epsilon;
-        ds.brute_samples = opt.brute_samples;
-        ds.near_samples = opt.near_samples;
+        // The pixel's probe samples are shared by its sub-pixel points (ReferenceOptions::pixel_grid).
+        const int sub = opt.pixel_grid * opt.pixel_grid;
+        ds.brute_samples = std::max(1, opt.brute_samples / sub);
+        ds.near_samples = std::max(1, opt.near_samples / sub);
         ds.tangent_share = opt.tangent_share;
         ds.seed = opt.seed;
         ds.profile_model = model_kind(opt.profile_model);
@@ -116,22 +119,39 @@ ReferenceFrame render_reference(const scene::Scene& sc, const ReferenceOptions& 
         for (uint32_t y = range.begin(); y < range.end(); ++y) {
             if (out_of_time) return;
             for (uint32_t x = 0; x < W; ++x) {
+                const size_t px = size_t(y) * W + x;
                 glm::vec3 o, d;
                 camera.ray(x, y, o, d);
-                const auto hit = geometry.intersect(o, d);
-                if (!hit) continue;
-                const size_t px = size_t(y) * W + x;
-                f.object_id[px] = hit->object;
-                const SurfaceMaterial m = shading.material_at(*hit);
-                const glm::vec3 V = camera.to_eye(hit->position);
-                glm::vec3 se;
-                const glm::vec3 M = estimator->exitance(*hit, se);
-                const glm::vec3 diffuse = shading.diffuse_radiance(M, *hit, m, V);
-                const glm::vec3 diffuse_se = shading.diffuse_radiance(se, *hit, m, V);
-                put(f.exitance, px, M, 1.0f);
-                put(f.diffuse, px, diffuse);
-                put(f.diffuse_error, px, diffuse_se);
-                put(f.radiance, px, diffuse + shading.specular_radiance(*hit, m, V));
+                if (const auto centre = geometry.intersect(o, d)) f.object_id[px] = centre->object;  // masks
+                // The mean over an n x n grid of sub-pixel centres (n = 1: the pixel centre);
+                // sub-pixels that miss every object see the background.
+                const int n = opt.pixel_grid;
+                glm::vec3 M_sum(0.0f), diffuse_sum(0.0f), var_sum(0.0f), radiance_sum(0.0f);
+                int hits = 0;
+                for (int j = 0; j < n; ++j)
+                    for (int i = 0; i < n; ++i) {
+                        camera.ray_at(x + (i + 0.5) / n, y + (j + 0.5) / n, o, d);
+                        const auto hit = geometry.intersect(o, d);
+                        if (!hit) {
+                            diffuse_sum += sc.background, radiance_sum += sc.background;
+                            continue;
+                        }
+                        ++hits;
+                        const SurfaceMaterial m = shading.material_at(*hit);
+                        const glm::vec3 V = camera.to_eye(hit->position);
+                        glm::vec3 se;
+                        const glm::vec3 M = estimator->exitance(*hit, se);
+                        const glm::vec3 diffuse = shading.diffuse_radiance(M, *hit, m, V);
+                        const glm::vec3 diffuse_se = shading.diffuse_radiance(se, *hit, m, V);
+                        M_sum += M, diffuse_sum += diffuse, var_sum += diffuse_se * diffuse_se;
+                        radiance_sum += diffuse + shading.specular_radiance(*hit, m, V);
+                    }
+                if (hits == 0) continue;
+                const float inv = 1.0f / float(n * n);
+                put(f.exitance, px, M_sum / float(hits), float(hits) * inv);
+                put(f.diffuse, px, diffuse_sum * inv);
+                put(f.diffuse_error, px, glm::sqrt(var_sum) * inv);
+                put(f.radiance, px, radiance_sum * inv);
             }
             const uint32_t done = ++rows;
             if (opt.progress) opt.progress(double(done) / H, "pixels");
@@ -154,6 +174,7 @@ ReferenceFrame render_reference(const scene::Scene& sc, const ReferenceOptions& 
     }
     f.stats = estimator->stats();
     f.stats["width"] = W, f.stats["height"] = H;
+    f.stats["pixel_grid"] = opt.pixel_grid;
     f.stats["seconds_prepare"] = prepare_s;
     f.stats["seconds_total"] = elapsed();
     f.stats["seconds_pixels"] = elapsed() - prepare_s;

@@ -39,6 +39,10 @@ struct ReferenceOptions {
     uint64_t photons = 2'000'000;
     double gather_radius_mm = 0;
     uint64_t seed = 1;
+    // n: each pixel is the mean over an n x n grid of sub-pixel centres (ordered supersampling, a
+    // box filter over the pixel) instead of the pixel centre the GPU samples; the probe samples
+    // (brute_samples, near_samples) are split among them, so a pixel costs about the same.
+    int pixel_grid = 1;
     double time_limit_s = 0;  // 0: none
     Progress progress;        // optional
 };

@@ -180,9 +180,9 @@ CameraRays::CameraRays(const scene::Scene& scene, uint32_t width, uint32_t heigh
     inverse_view_proj_ = glm::inverse(glm::dmat4(vp));
 }
 
-void CameraRays::ray(uint32_t x, uint32_t y, glm::vec3& origin, glm::vec3& dir) const {
-    // Pixel centre in Vulkan NDC (y down, as the viewport maps it), unprojected at depth 0 and 1.
-    const double nx = 2.0 * (x + 0.5) / width_ - 1.0, ny = 2.0 * (y + 0.5) / height_ - 1.0;
+void CameraRays::ray_at(double px, double py, glm::vec3& origin, glm::vec3& dir) const {
+    // The point in Vulkan NDC (y down, as the viewport maps it), unprojected at depth 0 and 1.
+    const double nx = 2.0 * px / width_ - 1.0, ny = 2.0 * py / height_ - 1.0;
     const glm::dmat4 inv(inverse_view_proj_);
     glm::dvec4 a = inv * glm::dvec4(nx, ny, 0.0, 1.0), b = inv * glm::dvec4(nx, ny, 1.0, 1.0);
     a /= a.w;

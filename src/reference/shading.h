@@ -63,7 +63,9 @@ float spot_falloff(const scene::Light& light, glm::vec3 from_light);
 class CameraRays {
 public:
     CameraRays(const scene::Scene& scene, uint32_t width, uint32_t height);
-    void ray(uint32_t x, uint32_t y, glm::vec3& origin, glm::vec3& dir) const;
+    void ray(uint32_t x, uint32_t y, glm::vec3& origin, glm::vec3& dir) const { ray_at(x + 0.5, y + 0.5, origin, dir); }
+    // Through the image-plane point (px, py) in pixels from the top-left corner.
+    void ray_at(double px, double py, glm::vec3& origin, glm::vec3& dir) const;
     // Unit vector from a surface point towards the eye: the camera's view direction reversed for an
     // orthographic camera, towards the camera position for a perspective one.
     glm::vec3 to_eye(glm::vec3 p) const;

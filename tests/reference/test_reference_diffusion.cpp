@@ -140,6 +140,53 @@ TEST(ReferenceVisibility, ACoarseConvexBodyDoesNotShadowItselfWhereItsNormalsFac
     EXPECT_EQ(shadowed, 0u);
 }
 
+TEST(ReferenceBrute, APixelGridAveragesTheEdgeResponseOverThePixel) {
+    // A straight shadow edge along y at x = 0 on the slab, seen from above through a 3 x 9 frame of
+    // 12.2 mm pixels whose middle column spans x = -9.11 ... 3.11 mm. The plate casting it sits
+    // out of view (x = -100 ... -40 mm, 10 mm up) under a light 76 degrees from the normal, so the
+    // camera sees only the slab. At the pixel centre (x = -3 mm) the exitance is
+    // E sum w Phi(-3/sigma) / sum w; with a 4 x 4 grid it is the mean of that response at the four
+    // sub-pixel columns (x = -7.58, -4.53, -1.47, 1.58 mm), rows alike. The two differ by more
+    // than a tenth of the plateau.
+    const auto p = gpugems_profile();
+    scene::Scene s = edge_scene(p);
+    s.lights[0].direction = glm::normalize(glm::vec3(4, 0, -1));
+    s.objects[1].model = glm::translate(glm::mat4(1.0f), glm::vec3(-70, 0, 10));
+    s.camera.position = {-3, 0, 100};
+    s.camera.target = {-3, 0, 0};
+    const double E = 1.0 / std::sqrt(17.0);  // cos theta of the lit side
+    const double pixel = s.camera.ortho_height / 9.0, left = -3.0 - 1.5 * pixel;
+    auto response = [&](double x, int c) {
+        double r = 0;
+        for (const auto& g : p.gaussians) r += g.weights[c] * phi(x / std::sqrt(g.variance_mm2));
+        return r / p.weight_sum()[c];
+    };
+    reference::ReferenceOptions o;
+    o.width = 3, o.height = 9;
+    o.brute_samples = 16384;  // 1024 per sub-pixel point with the 4 x 4 grid
+    for (int n : {1, 4}) {
+        o.pixel_grid = n;
+        const auto f = reference::render_reference(s, o);
+        for (int c = 0; c < 3; ++c) {
+            double expected = 0;
+            for (int i = 0; i < n; ++i) expected += response(left + pixel * (1 + (i + 0.5) / n), c) / n;
+            // The middle column's rows (all on the slab, away from its ends).
+            for (int y = 2; y <= 6; ++y) {
+                const size_t px = size_t(y) * 3 + 1;
+                ASSERT_EQ(f.object_id[px], 0);
+                const double M = f.exitance.rgba[4 * px + c] / (E * p.weight_sum()[c]);
+                if (y == 4)
+                    std::printf("pixel grid %d, channel %d: M / (E sum w) = %.4f, expected %.4f (at the pixel centre %.4f)\n",
+                                n, c, M, expected, response(-3.0, c));
+                EXPECT_NEAR(M, expected, 0.005) << "grid " << n << ", row " << y << ", channel " << c;
+            }
+            if (n == 4) {
+                EXPECT_GT(expected - response(-3.0, c), 0.1);  // the grid matters here
+            }
+        }
+    }
+}
+
 TEST(ReferenceBrute, ConvergesAsSamplesRise) {
     const auto p = gpugems_profile();
     const scene::Scene s = edge_scene(p);
@@ -227,7 +274,8 @@ TEST(ReferenceProfileModel, DipoleOfAMediumIntegratesToItsTotalReflectance) {
 
 TEST(ReferenceBadInput, ArgumentErrorsAreOneLineExitOne) {
     for (const char* args : {"--bogus", "--method foo --json", "--size", "--size 0x10 --json", "--exposure nan --json",
-                             "--samples abc --json", "--profile-model nope --json", "--seed -1 --json"}) {
+                             "--samples abc --json", "--profile-model nope --json", "--seed -1 --json",
+                             "--pixel-grid 0 --json"}) {
         const auto [rc, out] = run(std::string(SSS_REFERENCE) + " " + args);
         EXPECT_EQ(rc, 1) << args;
         EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << args << ": " << out;

@@ -355,6 +355,7 @@ struct Args {
     int frames = 5;
     uint64_t photons = 0;
     int brute_samples = 0;
+    int pixel_grid = 1;
     bool quick = false, json_out = false, no_cache = false, validation = false, no_plot = false, no_heatmaps = false;
 };
 
@@ -405,6 +406,7 @@ public:
         }
         if (args_.photons) o.photons = args_.photons;
         if (args_.brute_samples) o.brute_samples = o.near_samples = args_.brute_samples;
+        o.pixel_grid = args_.pixel_grid;
         return o;
     }
 
@@ -788,6 +790,10 @@ int main(int argc, char** argv) {
     app.add_option("--photons", a.photons, "photons per light for the photon reference (default: the library's)");
     app.add_option("--brute-samples", a.brute_samples, "probe samples per pixel of brute and of hierarchical's near part (default: the library's; quick 64)")
         ->check(CLI::Range(1, 1 << 20));
+    app.add_option("--reference-pixel-grid", a.pixel_grid,
+                   "n: each reference pixel is the mean over n x n sub-pixel centres (a box filter; 1: the pixel centre, as the GPU samples)")
+        ->check(CLI::Range(1, 16))
+        ->capture_default_str();
     app.add_option("--cache", a.cache, "reference cache folder")->capture_default_str();
     app.add_flag("--no-cache", a.no_cache, "compute every reference afresh and store nothing");
     app.add_flag("--quick", a.quick, "reduced sweep: 160x90, 2 frames, a few settings, coarse references, no head scan");

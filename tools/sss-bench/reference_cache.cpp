@@ -145,7 +145,7 @@ std::string ReferenceCache::key(uint64_t scene_hash_value, const reference::Refe
     f.pod(scene_hash_value);
     f.pod(o.width), f.pod(o.height), f.pod(o.method), f.pod(o.profile_model);
     f.pod(o.sample_spacing_mm), f.pod(o.max_surface_samples), f.pod(o.epsilon);
-    f.pod(o.brute_samples), f.pod(o.near_samples), f.pod(o.tangent_share);
+    f.pod(o.brute_samples), f.pod(o.near_samples), f.pod(o.tangent_share), f.pod(o.pixel_grid);
     f.pod(o.photons), f.pod(o.gather_radius_mm), f.pod(o.seed), f.pod(o.time_limit_s);
     char buf[17];
     std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(f.h));

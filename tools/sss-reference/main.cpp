@@ -62,6 +62,7 @@ int main(int argc, char** argv) {
     app.add_option("--method", method, "brute | hierarchical | photon")->capture_default_str();
     app.add_option("--profile-model", model, "gaussians (the profile's sum) | dipole | multipole (exact model of the profile's source medium)")->capture_default_str();
     app.add_option("--samples", opt.brute_samples, "brute: probe samples per pixel")->capture_default_str();
+    app.add_option("--pixel-grid", opt.pixel_grid, "n: each pixel is the mean over n x n sub-pixel centres (a box filter; 1: the pixel centre, as the GPU samples), the probe samples shared among them")->capture_default_str();
     app.add_option("--near-samples", opt.near_samples, "hierarchical: probe samples where irradiance varies near x_o")->capture_default_str();
     app.add_option("--tangent-share", opt.tangent_share, "share of probe samples along each tangent axis (0 .. 0.5; pbrt-v4: 0.25)")->capture_default_str();
     app.add_option("--epsilon", opt.epsilon, "hierarchical: solid-angle tolerance of a node used whole (sr)")->capture_default_str();
@@ -81,6 +82,7 @@ int main(int argc, char** argv) {
         opt.profile_model = reference::parse_profile_model(model);
         if (opt.brute_samples < 1 || opt.brute_samples > 1 << 20) throw std::runtime_error("--samples: expected 1..1048576");
         if (opt.near_samples < 1 || opt.near_samples > 1 << 20) throw std::runtime_error("--near-samples: expected 1..1048576");
+        if (opt.pixel_grid < 1 || opt.pixel_grid > 16) throw std::runtime_error("--pixel-grid: expected 1..16");
         if (!(opt.tangent_share >= 0 && opt.tangent_share <= 0.5)) throw std::runtime_error("--tangent-share: expected 0 .. 0.5");
         if (!(opt.epsilon > 0 && opt.epsilon < 100)) throw std::runtime_error("--epsilon: expected a solid angle in (0, 100) sr");
         if (!(opt.sample_spacing_mm >= 0 && std::isfinite(opt.sample_spacing_mm)))
