@@ -162,6 +162,10 @@ TEST(BenchCache, SecondRequestIsReadBackExactly) {
     EXPECT_DOUBLE_EQ(a.seconds, b.seconds);
     opt.seed = 2;
     EXPECT_FALSE(cache.get(s, "slab", opt).from_cache);
+    opt.seed = 1;
+    opt.pixel_grid = 2;  // pixel areas, not centres: another reference
+    EXPECT_FALSE(cache.get(s, "slab", opt).from_cache);
+    opt.pixel_grid = 1;
     s.lights[0].intensity = 2;  // the scene's content is part of the key
     opt.seed = 1;
     EXPECT_NE(bench::scene_hash(s), bench::scene_hash(scene::Scene{}));
