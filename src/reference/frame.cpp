@@ -72,6 +72,8 @@ ReferenceFrame render_reference(const scene::Scene& sc, const ReferenceOptions& 
                              stage + " alone took " + std::to_string(elapsed()) + " s)");
     };
 
+    if (opt.pixel_grid < 1 || opt.pixel_grid > kMaxPixelGrid)
+        throw sss::Error("pixel grid " + std::to_string(opt.pixel_grid) + ": expected 1.." + std::to_string(kMaxPixelGrid));
     SceneGeometry geometry(sc);
     Shading shading(geometry);
     std::unique_ptr<ExitanceEstimator> estimator;
@@ -113,6 +115,42 @@ ReferenceFrame render_reference(const scene::Scene& sc, const ReferenceOptions& 
     for (size_t i = 0; i < size_t(W) * H; ++i) put(f.radiance, i, sc.background), put(f.diffuse, i, sc.background);
 
     const CameraRays camera(sc, W, H);
+    // One pixel: the mean over a grid x grid of sub-pixel centres (1: the pixel centre); sub-pixels
+    // that miss every object see the background. The object at the pixel centre (for the masks) is
+    // the middle sub-pixel's when the grid is odd, else one more ray.
+    struct PixelMean {
+        glm::vec3 exitance{0.0f}, diffuse{0.0f}, diffuse_variance{0.0f}, radiance{0.0f};
+        int hits = 0, centre_object = -1;
+    };
+    const int grid = opt.pixel_grid;
+    auto sample_pixel = [&](uint32_t x, uint32_t y) {
+        PixelMean p;
+        glm::vec3 o, d;
+        if (grid % 2 == 0) {
+            camera.ray(x, y, o, d);
+            if (const auto centre = geometry.intersect(o, d)) p.centre_object = centre->object;
+        }
+        for (int j = 0; j < grid; ++j)
+            for (int i = 0; i < grid; ++i) {
+                camera.ray_at(x + (i + 0.5) / grid, y + (j + 0.5) / grid, o, d);
+                const auto hit = geometry.intersect(o, d);
+                if (hit && grid % 2 == 1 && i == grid / 2 && j == grid / 2) p.centre_object = hit->object;
+                if (!hit) {
+                    p.diffuse += sc.background, p.radiance += sc.background;
+                    continue;
+                }
+                ++p.hits;
+                const SurfaceMaterial m = shading.material_at(*hit);
+                const glm::vec3 V = camera.to_eye(hit->position);
+                glm::vec3 se;
+                const glm::vec3 M = estimator->exitance(*hit, se);
+                const glm::vec3 diffuse = shading.diffuse_radiance(M, *hit, m, V);
+                const glm::vec3 diffuse_se = shading.diffuse_radiance(se, *hit, m, V);
+                p.exitance += M, p.diffuse += diffuse, p.diffuse_variance += diffuse_se * diffuse_se;
+                p.radiance += diffuse + shading.specular_radiance(*hit, m, V);
+            }
+        return p;
+    };
     std::atomic<uint32_t> rows{0};
     std::atomic<bool> out_of_time{false};
     tbb::parallel_for(tbb::blocked_range<uint32_t>(0, H, 1), [&](const tbb::blocked_range<uint32_t>& range) {
@@ -120,38 +158,14 @@ ReferenceFrame render_reference(const scene::Scene& sc, const ReferenceOptions& 
             if (out_of_time) return;
             for (uint32_t x = 0; x < W; ++x) {
                 const size_t px = size_t(y) * W + x;
-                glm::vec3 o, d;
-                camera.ray(x, y, o, d);
-                if (const auto centre = geometry.intersect(o, d)) f.object_id[px] = centre->object;  // masks
-                // The mean over an n x n grid of sub-pixel centres (n = 1: the pixel centre);
-                // sub-pixels that miss every object see the background.
-                const int n = opt.pixel_grid;
-                glm::vec3 M_sum(0.0f), diffuse_sum(0.0f), var_sum(0.0f), radiance_sum(0.0f);
-                int hits = 0;
-                for (int j = 0; j < n; ++j)
-                    for (int i = 0; i < n; ++i) {
-                        camera.ray_at(x + (i + 0.5) / n, y + (j + 0.5) / n, o, d);
-                        const auto hit = geometry.intersect(o, d);
-                        if (!hit) {
-                            diffuse_sum += sc.background, radiance_sum += sc.background;
-                            continue;
-                        }
-                        ++hits;
-                        const SurfaceMaterial m = shading.material_at(*hit);
-                        const glm::vec3 V = camera.to_eye(hit->position);
-                        glm::vec3 se;
-                        const glm::vec3 M = estimator->exitance(*hit, se);
-                        const glm::vec3 diffuse = shading.diffuse_radiance(M, *hit, m, V);
-                        const glm::vec3 diffuse_se = shading.diffuse_radiance(se, *hit, m, V);
-                        M_sum += M, diffuse_sum += diffuse, var_sum += diffuse_se * diffuse_se;
-                        radiance_sum += diffuse + shading.specular_radiance(*hit, m, V);
-                    }
-                if (hits == 0) continue;
-                const float inv = 1.0f / float(n * n);
-                put(f.exitance, px, M_sum / float(hits), float(hits) * inv);
-                put(f.diffuse, px, diffuse_sum * inv);
-                put(f.diffuse_error, px, glm::sqrt(var_sum) * inv);
-                put(f.radiance, px, radiance_sum * inv);
+                const PixelMean p = sample_pixel(x, y);
+                f.object_id[px] = p.centre_object;
+                if (p.hits == 0) continue;
+                const float inv = 1.0f / float(grid * grid);
+                put(f.exitance, px, p.exitance / float(p.hits), float(p.hits) * inv);
+                put(f.diffuse, px, p.diffuse * inv);
+                put(f.diffuse_error, px, glm::sqrt(p.diffuse_variance) * inv);
+                put(f.radiance, px, p.radiance * inv);
             }
             const uint32_t done = ++rows;
             if (opt.progress) opt.progress(double(done) / H, "pixels");

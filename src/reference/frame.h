@@ -23,6 +23,8 @@ std::string method_name(Method m);
 enum class ProfileModel { Gaussians, Dipole, Multipole };
 ProfileModel parse_profile_model(const std::string& name);  // "gaussians" | "dipole" | "multipole"
 
+constexpr int kMaxPixelGrid = 16;  // ReferenceOptions::pixel_grid
+
 struct ReferenceOptions {
     uint32_t width = 640, height = 360;
     Method method = Method::Brute;
@@ -42,7 +44,7 @@ struct ReferenceOptions {
     // n: each pixel is the mean over an n x n grid of sub-pixel centres (ordered supersampling, a
     // box filter over the pixel) instead of the pixel centre the GPU samples; the probe samples
     // (brute_samples, near_samples) are split among them, so a pixel costs about the same.
-    int pixel_grid = 1;
+    int pixel_grid = 1;  // 1 .. kMaxPixelGrid
     double time_limit_s = 0;  // 0: none
     Progress progress;        // optional
 };

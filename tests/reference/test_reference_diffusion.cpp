@@ -55,6 +55,14 @@ scene::Scene edge_scene(const sss::DiffusionProfile& profile) {
 
 double phi(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
 
+// The profile's response to a straight edge at signed distance d mm (into the lit side), channel c:
+// sum_k w_k Phi(d / sigma_k) / sum_k w_k.
+double erf_sum(const sss::DiffusionProfile& p, double d, int c) {
+    double r = 0;
+    for (const auto& g : p.gaussians) r += g.weights[c] * phi(d / std::sqrt(g.variance_mm2));
+    return r / p.weight_sum()[c];
+}
+
 // Largest |M/ΣW − Σ w Φ(d/σ)/Σ w| over 61 points in ±3 σ_max and the three channels.
 double edge_error(const scene::Scene& s, const sss::DiffusionProfile& p, int samples) {
     reference::SceneGeometry geo(s);
@@ -71,12 +79,7 @@ double edge_error(const scene::Scene& s, const sss::DiffusionProfile& p, int sam
         EXPECT_TRUE(hit && hit->object == 0);
         glm::vec3 se;
         const glm::vec3 M = est->exitance(*hit, se);
-        for (int c = 0; c < 3; ++c) {
-            double expect = 0;
-            for (const auto& g : p.gaussians) expect += g.weights[c] * phi(d / std::sqrt(g.variance_mm2));
-            expect /= total[c];
-            worst = std::max(worst, std::abs(M[c] / total[c] - expect));
-        }
+        for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(M[c] / total[c] - erf_sum(p, d, c)));
     }
     return worst;
 }
@@ -129,9 +132,10 @@ TEST(ReferenceVisibility, ACoarseConvexBodyDoesNotShadowItselfWhereItsNormalsFac
         ++facing;
         glm::vec3 to_light;
         if (shading.light_irradiance(0, p.hit, to_light) == glm::vec3(0.0f)) ++shadowed;
-        // The same ray from the flat triangle, as before the smooth origin.
-        const glm::vec3 ng = glm::dot(p.hit.geometric_normal, L) >= 0 ? p.hit.geometric_normal : -p.hit.geometric_normal;
-        if (geo.occluded(p.hit.position + ng * (8.0f * geo.ray_epsilon()), L, 0.0f, 1e30f)) ++flat_shadowed;
+        // The same shadow ray from the flat triangle, as before the smooth origin.
+        reference::SurfaceHit flat = p.hit;
+        flat.shadow_origin = flat.position;
+        if (shading.light_irradiance(0, flat, to_light) == glm::vec3(0.0f)) ++flat_shadowed;
     }
     std::printf("16-segment sphere: %zu points facing the light, shadowed from the smooth surface %zu, from the flat "
                 "triangles %zu\n", facing, shadowed, flat_shadowed);
@@ -156,13 +160,11 @@ TEST(ReferenceBrute, APixelGridAveragesTheEdgeResponseOverThePixel) {
     s.camera.target = {-3, 0, 0};
     const double E = 1.0 / std::sqrt(17.0);  // cos theta of the lit side
     const double pixel = s.camera.ortho_height / 9.0, left = -3.0 - 1.5 * pixel;
-    auto response = [&](double x, int c) {
-        double r = 0;
-        for (const auto& g : p.gaussians) r += g.weights[c] * phi(x / std::sqrt(g.variance_mm2));
-        return r / p.weight_sum()[c];
-    };
+    auto response = [&](double x, int c) { return erf_sum(p, x, c); };
     reference::ReferenceOptions o;
     o.width = 3, o.height = 9;
+    o.pixel_grid = 0;  // the library refuses a grid without points (no division by zero samples)
+    EXPECT_THROW(reference::render_reference(s, o), sss::Error);
     o.brute_samples = 16384;  // 1024 per sub-pixel point with the 4 x 4 grid
     for (int n : {1, 4}) {
         o.pixel_grid = n;

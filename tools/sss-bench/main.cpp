@@ -792,7 +792,7 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(1, 1 << 20));
     app.add_option("--reference-pixel-grid", a.pixel_grid,
                    "n: each reference pixel is the mean over n x n sub-pixel centres (a box filter; 1: the pixel centre, as the GPU samples)")
-        ->check(CLI::Range(1, 16))
+        ->check(CLI::Range(1, reference::kMaxPixelGrid))
         ->capture_default_str();
     app.add_option("--cache", a.cache, "reference cache folder")->capture_default_str();
     app.add_flag("--no-cache", a.no_cache, "compute every reference afresh and store nothing");

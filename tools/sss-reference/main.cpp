@@ -82,7 +82,8 @@ int main(int argc, char** argv) {
         opt.profile_model = reference::parse_profile_model(model);
         if (opt.brute_samples < 1 || opt.brute_samples > 1 << 20) throw std::runtime_error("--samples: expected 1..1048576");
         if (opt.near_samples < 1 || opt.near_samples > 1 << 20) throw std::runtime_error("--near-samples: expected 1..1048576");
-        if (opt.pixel_grid < 1 || opt.pixel_grid > 16) throw std::runtime_error("--pixel-grid: expected 1..16");
+        if (opt.pixel_grid < 1 || opt.pixel_grid > reference::kMaxPixelGrid)
+            throw std::runtime_error("--pixel-grid: expected 1.." + std::to_string(reference::kMaxPixelGrid));
         if (!(opt.tangent_share >= 0 && opt.tangent_share <= 0.5)) throw std::runtime_error("--tangent-share: expected 0 .. 0.5");
         if (!(opt.epsilon > 0 && opt.epsilon < 100)) throw std::runtime_error("--epsilon: expected a solid angle in (0, 100) sr");
         if (!(opt.sample_spacing_mm >= 0 && std::isfinite(opt.sample_spacing_mm)))
