@@ -42,7 +42,11 @@ void main() {
         float kappa = log(max(s_plus, 1e-6) / max(s_minus, 1e-6)) / (2.0 * max(dot(mm_per_uv, pc.curvature_axis) / dot(pc.target_size, pc.curvature_axis), 1e-9));
         widening += pc.curvature_variance * kappa * kappa;
     }
-    step_uv *= sqrt(min(widening, 2.0));
+    // A level the camera pass looks up as a cubic B-spline leaves the lookup's variance, s^2 h^2/3
+    // along this axis at stretch s, out of its blur; the taps are made for it at the typical
+    // stretch (frame_plan.cpp, PlannedPass::lookup_scale), so elsewhere they are rescaled.
+    float s_axis = dot(mm_per_uv, pc.direction);
+    step_uv *= sqrt(max(min(widening, 2.0) * pc.lookup_scale - s_axis * s_axis * pc.lookup_compensation, 0.05));
     vec4 sum = vec4(0.0);
     // Taps reaching no farther than the nearest seam read where they land (most texels).
     bool near_seam = CROSS_SEAMS && textureLod(seam_distance_tex, uv, 0.0).x <= length(step_uv) * pc.tap_reach_mm;

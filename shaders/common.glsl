@@ -30,6 +30,7 @@ layout(constant_id = 13) const int TRANSMISSION = 0;     // 1: add transmitted_t
 // with edge-resolved shadows (narrow_visibility); 0: the unblurred weight times E at the pixel.
 layout(constant_id = 15) const int NARROW_COUNT = 0;
 layout(constant_id = 16) const int NARROW_STEPS = 5;   // bisection steps of narrow_visibility's edge search
+layout(constant_id = 17) const int LEVEL_BSPLINE = 0;  // bit k: level k is looked up as a cubic B-spline (frame plan)
 #define MAX_NARROW 4   // kMaxNarrow in src/render/gpu_types.h
 
 struct LightData {

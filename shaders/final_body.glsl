@@ -16,6 +16,24 @@ layout(location = 0) out vec4 out_color;
 
 vec3 unpremultiply(vec4 v) { return v.rgb / max(v.a, 1e-6); }
 
+// Cubic B-spline lookup in 4 bilinear fetches (Sigg & Hadwiger 2005, GPU Gems 2 ch. 20): along
+// each axis the 4 weights w0..w3 of the texels around uv become two linear fetches, at
+// c - 1 + w1 / (w0 + w1) and c + 1 + w3 / (w2 + w3) texels, weighted w0 + w1 and w2 + w3. The
+// weights are positive, so premultiplied (E a, a) texels stay premultiplied. It adds variance
+// h^2/3 (h the texel) at every phase, which the level's blur left out (frame_plan.cpp).
+vec4 texture_bspline(sampler2D tex, vec2 uv) {
+    vec2 size = vec2(textureSize(tex, 0));
+    vec2 p = uv * size - 0.5;
+    vec2 c = floor(p), t = p - c;
+    vec2 t2 = t * t, t3 = t2 * t;
+    vec2 w0 = (1.0 - 3.0 * t + 3.0 * t2 - t3) / 6.0, w1 = (4.0 - 6.0 * t2 + 3.0 * t3) / 6.0;
+    vec2 w2 = (1.0 + 3.0 * t + 3.0 * t2 - 3.0 * t3) / 6.0, w3 = t3 / 6.0;
+    vec2 g0 = w0 + w1, g1 = w2 + w3;
+    vec2 p0 = (c - 1.0 + w1 / g0 + 0.5) / size, p1 = (c + 1.0 + w3 / g1 + 0.5) / size;
+    return g0.y * (g0.x * texture(tex, vec2(p0.x, p0.y)) + g1.x * texture(tex, vec2(p1.x, p0.y))) +
+           g1.y * (g0.x * texture(tex, vec2(p0.x, p1.y)) + g1.x * texture(tex, vec2(p1.x, p1.y)));
+}
+
 // Diffuse exitance M at the pixel (texture space, or local diffuse with unblurred_weight = R).
 vec3 camera_exitance(vec3 N, vec3 Ng, float s) {
     vec3 M = pre_scatter_albedo(in_uv) * (NARROW_COUNT > 0 ? narrow_exitance(in_world, N, Ng, s)
@@ -25,6 +43,7 @@ vec3 camera_exitance(vec3 N, vec3 Ng, float s) {
     if (TRANSMISSION != 0) M += object.unblurred_weight.rgb * unpremultiply(texture(transmitted_tex, in_uv));
     if (DIFFUSE_TEXTURE_SPACE != 0)
         for (int k = 0; k < LEVEL_COUNT; ++k)
-            M += object.level_weight[k].rgb * unpremultiply(texture(level_tex[k], in_uv));
+            M += object.level_weight[k].rgb * unpremultiply(((LEVEL_BSPLINE >> k) & 1) != 0 ? texture_bspline(level_tex[k], in_uv)
+                                                                                            : texture(level_tex[k], in_uv));
     return M;
 }

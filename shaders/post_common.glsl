@@ -24,5 +24,7 @@ layout(push_constant) uniform Push {
     float curvature_variance;  // blur, second pass: v_k + v_{k-1} in mm^2 (0: no curvature widening)
     float tap_reach_mm;        // blur: the farthest tap's offset, mm
     vec2 chord_variance;       // blur: (v_{k-1}, v_k) in mm^2 for the normal-curvature terms (0: none)
+    float lookup_compensation; // blur: PlannedPass::lookup_compensation (uv^2 per mm^2 of the kernel's variance)
+    float lookup_scale;        // blur: PlannedPass::lookup_scale (the level's increment over the kernel's variance)
 } pc;
 #endif

@@ -67,6 +67,9 @@ int main(int argc, char** argv) {
     app.add_flag("--no-specular", no_specular, "leave out the specular layer");
     bool no_seams = false;
     app.add_flag("--no-seams", no_seams, "blur each UV chart alone: taps do not cross seams (for comparison)");
+    bool bilinear_levels = false;
+    app.add_flag("--bilinear-levels", bilinear_levels,
+                 "look every blurred level up bilinearly, never as a cubic B-spline (for comparison)");
     app.add_flag("--no-baked-surface", no_baked,
                  "rasterise static meshes into the irradiance atlas every frame instead of baking their surface once (for comparison)");
     app.add_option("--exposure", exposure, "exposure multiplier before tone mapping")->check(cli::PositiveFinite)->capture_default_str();
@@ -90,6 +93,7 @@ int main(int argc, char** argv) {
         options.specular = !no_specular;
         options.baked_surface = !no_baked;
         options.cross_seams = !no_seams;
+        options.bspline_levels = !bilinear_levels;
         options.exposure = exposure;
         options.floor_pass = floor;
         options.exitance_pass = !dump_dir.empty();

@@ -22,6 +22,11 @@ constexpr uint32_t kStaticStretchSize = 1024;  // made once, sampled bilinearly 
 // Whatever the error budget allows, a level's texel stays within 1.5 sigma of its Gaussian, so
 // the taps of the next level still resolve it.
 constexpr double kMaxTexelPerSigma = 1.5;
+// A level looked up as a cubic B-spline leaves the lookup's variance out of its blur, s^2 h_uv^2/3
+// along an axis at a texel of stretch s: at most this share of the level's increment where s is one
+// standard deviation of ln s above that axis' median (ObjectStats' ln-stretch spread), so the blur
+// has variance left to give up over most of the surface (beyond, blur.frag clamps it).
+constexpr double kMaxLookupVariance = 0.9;
 constexpr int kMaxHalfTaps = 15;
 // Kernels end at 2.5 sigma: the 1.2 % of a 1-D Gaussian's mass beyond is folded inside by the
 // variance-matched weights (the chain's variances stay exact); 3 sigma would cost 2 more fetches
@@ -200,10 +205,7 @@ void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBo
     const double r_px = screen_radius_px(scene.camera, options, st.center, st.radius);
     const double radius_mm = st.radius / obj.world_units_per_mm;
     op.pixel_mm = r_px > 0 ? radius_mm / r_px : 0.0;
-    glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
-    for (const Vertex& v : obj.mesh.vertices) lo = glm::min(lo, v.position), hi = glm::max(hi, v.position);
-    op.screen_rect = obj.mesh.vertices.empty() ? std::array<uint32_t, 4>{0, 0, 0, 0}
-                                               : screen_rect(scene.camera, bounds, obj.model, lo, hi, options.width, options.height);
+    op.screen_rect = object_screen_rect(scene, bounds, obj, options);
     const auto& rect = op.screen_rect;
     for (const char* k : {"stretch", "irradiance", "blur"})
         plan.left_out.push_back({k + tag, "screen-space diffusion: no texture atlas"});
@@ -332,6 +334,61 @@ sss::Rgb expected_edge_error(const sss::DiffusionProfile& profile, const std::ve
     return e;
 }
 
+namespace {
+
+// Cubic B-spline weight at t texels from a sample (support |t| < 2).
+double cubic_bspline(double t) {
+    t = std::abs(t);
+    if (t < 1) return (4 - 6 * t * t + 3 * t * t * t) / 6;
+    if (t < 2) return (2 - t) * (2 - t) * (2 - t) / 6;
+    return 0;
+}
+
+// The scan behind lookup_edge_error for the B-spline: sigma = 1, samples at (i + phase) r of the
+// edge blurred by s^2 = 1 - r^2/3, reconstructed at x in [-4, 4] (step 0.05) and compared with Phi(x).
+double bspline_edge_scan(double r) {
+    const double s2 = 1 - r * r / 3;
+    if (!(s2 > 0)) return std::numeric_limits<double>::quiet_NaN();
+    const double s = std::sqrt(2 * s2);
+    double worst = 0;
+    for (int p = 0; p < 16; ++p) {
+        const double phase = p / 16.0;
+        for (int j = -80; j <= 80; ++j) {
+            const double x = 0.05 * j;
+            const int i0 = int(std::floor(x / r - phase));
+            double value = 0;
+            for (int i = i0 - 1; i <= i0 + 2; ++i) {
+                const double xi = (i + phase) * r;
+                value += cubic_bspline((x - xi) / r) * 0.5 * std::erfc(-xi / s);
+            }
+            worst = std::max(worst, std::abs(value - 0.5 * std::erfc(-x / std::numbers::sqrt2)));
+        }
+    }
+    return worst;
+}
+
+}  // namespace
+
+double lookup_edge_error(double texel_per_sigma, bool bspline) {
+    const double r = texel_per_sigma;
+    if (!bspline) return 0.242 * r * r / 8;
+    // The plan asks every frame: a table over r in [0, 1.72] (step 0.02, made once, kept monotone),
+    // interpolated linearly.
+    constexpr int kEntries = 87;
+    constexpr double kStep = 0.02;
+    static const std::array<double, kEntries> table = [] {
+        std::array<double, kEntries> t{};
+        for (int i = 1; i < kEntries; ++i) t[i] = std::max(t[i - 1], bspline_edge_scan(i * kStep));
+        return t;
+    }();
+    if (!(r >= 0)) return std::numeric_limits<double>::quiet_NaN();
+    if (r >= std::sqrt(3.0)) return std::numeric_limits<double>::quiet_NaN();
+    const double x = r / kStep;
+    const int i = int(x);
+    if (i >= kEntries - 1) return bspline_edge_scan(r);
+    return table[i] + (x - i) * (table[i + 1] - table[i]);
+}
+
 // The exponent is clamped to [0, 31] before the shift, so no finite or infinite input (a scale of
 // 1e38, a field of view of 1e-30) shifts by a negative amount or by 32 or more bits; NaN gives 1.
 uint32_t round_pow2(double x) {
@@ -426,9 +483,19 @@ std::array<uint32_t, 4> screen_rect(const Camera& cam, const SceneBounds& bounds
     return {ax, ay, bx - ax, by - ay};
 }
 
+std::array<uint32_t, 4> object_screen_rect(const Scene& scene, const SceneBounds& bounds, const Object& obj,
+                                           const RenderOptions& options) {
+    if (obj.mesh.vertices.empty()) return {0, 0, 0, 0};
+    glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+    for (const Vertex& v : obj.mesh.vertices) lo = glm::min(lo, v.position), hi = glm::max(hi, v.position);
+    return screen_rect(scene.camera, bounds, obj.model, lo, hi, options.width, options.height);
+}
+
 namespace {
 // Level k of an object's Gaussian chain, size^2 (PlannedLevel::size).
-ResourceDesc level_image(const Object& o, int level, uint32_t size) { return color_image(level_name(o, level), size, size); }
+ResourceDesc level_image(const Object& o, int level, uint32_t width, uint32_t height) {
+    return color_image(level_name(o, level), width, height);
+}
 }  // namespace
 
 ThinPartsLit thin_parts_lit(const Scene& scene, const ObjectStats& st, int oi, int li) {
@@ -554,8 +621,10 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         for (int k = 0; k < 2; ++k) {
             RenderOptions forced = options;
             forced.method = k == 0 ? Method::Screen : Method::TextureSpace;
-            for (const auto& p : make_frame_plan(scene, stats, forced, state).passes)
+            const FramePlan forced_plan = make_frame_plan(scene, stats, forced, state);
+            for (const auto& p : forced_plan.passes)
                 if (p.object >= 0) auto_cost[p.object][k] += pass_fetches(p);
+            for (const auto& op : forced_plan.objects) auto_cost[op.object][k] += camera_lookup_fetches(op);
         }
     }
     for (int oi = 0; oi < int(scene.objects.size()); ++oi) {
@@ -594,6 +663,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         }
         op.texture_space = true;
         op.method = ObjectMethod::TextureSpace;
+        op.screen_rect = object_screen_rect(scene, bounds, obj, options);
 
         // Irradiance size: pinned, or matched to the object's pixel density on screen. A surface
         // patch facing the camera at the bounding sphere's distance gets kTexelsPerPixel texels
@@ -611,8 +681,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                           ".." + std::to_string(kMaxIrradianceSize) + ")";
         }
         const uint32_t N = op.irradiance_size;
-        auto texel_mm_at = [&](uint32_t size) { return std::sqrt(st.mm_per_uv_u * st.mm_per_uv_v) / size; };
-        op.texel_mm = texel_mm_at(N);
+        op.texel_mm = std::sqrt(st.mm_per_uv_u * st.mm_per_uv_v) / N;
         op.stretch_size = obj.is_static ? kStaticStretchSize : N;
         // The images of the object's chain (levels: level_image below).
         const ResourceDesc irradiance = color_image(irradiance_name(obj), N, N);
@@ -646,7 +715,8 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         // Gaussian chain: level k = blur(level k-1, v_k - v_{k-1}), since G(a) * G(b) = G(a + b).
         const size_t first_blur_pass = plan.passes.size();
         double prev_var = 0;
-        uint32_t prev_size = N;
+        uint32_t prev_w = N, prev_h = N;  // the previous level's size along u and v
+        bool prev_bspline = false;
         // Blur order and the irradiance pass' row weight follow from the object's stretch alone,
         // the same for every level (see the area weights below).
         const bool v_first = options.stretch_correction && st.ln_stretch_spread_v < st.ln_stretch_spread_u - 1e-3;
@@ -660,29 +730,74 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             std::optional<PlannedLevel> next = chain_level(plan, op, *profile, g, prev_var, op.texel_mm, "texel", "blur" + tag);
             if (!next) continue;
             PlannedLevel& lv = *next;
-            // Level resolution from an error budget. A level is looked up bilinearly; for a blurred
-            // sharp edge the linear-interpolation error is at most h^2/8 max|f''| = 0.242 h^2/(8 sigma^2)
-            // of the level's weight. Keeping that below budget x (channel's total reflectance)
-            // gives h <= sigma sqrt(8 budget / (0.242 share)), share = max_c w_c / W_c. So a wide or
-            // light Gaussian runs at 1/2, 1/4, ... resolution, a heavy narrow one at full.
+            // Level resolution from an error budget. For a blurred sharp edge the lookup at the pixel
+            // errs by at most e(h / sigma) of the level's weight (lookup_edge_error): bilinear
+            // 0.242 h^2/(8 sigma^2). Keeping that below budget x (channel's total reflectance) gives
+            // h <= sigma sqrt(8 budget / (0.242 share)), share = max_c w_c / W_c. So a wide or light
+            // Gaussian runs at 1/2, 1/4, ... resolution, a heavy narrow one at full.
             double share = 0;
             for (int c = 0; c < 3; ++c)
                 if (op.total_reflectance[c] > 0) share = std::max(share, term.weights[c] / op.total_reflectance[c]);
-            const double h_max = sigma * std::min(kMaxTexelPerSigma, std::sqrt(8.0 * options.level_error_budget /
-                                                                               (0.242 * std::max(share, 1e-12))));
-            lv.size = std::clamp(ceil_pow2(N * op.texel_mm / h_max), std::min(kMinLevelSize, prev_size), prev_size);
+            share = std::max(share, 1e-12);
+            const double h_bilinear = sigma * std::min(kMaxTexelPerSigma, std::sqrt(8.0 * options.level_error_budget /
+                                                                                    (0.242 * share)));
+            // Sizes along u and along v, each from its own axis' typical texel h_a = s_a / size (s_a:
+            // ObjectStats' median mm per uv along a), so the budget holds along both: the geometric
+            // mean of the two, used before, let the coarser axis exceed it (the bust's widest level
+            // had 5.0 mm texels along u against 4.75 allowed) and gave the other more texels than it
+            // needs. Powers of two, never above the previous level's.
+            const std::array<double, 2> s_typ{st.mm_per_uv_u, st.mm_per_uv_v};
+            const std::array<double, 2> spread{st.ln_stretch_spread_u, st.ln_stretch_spread_v};
+            const std::array<uint32_t, 2> prev_dims{prev_w, prev_h};
+            std::array<uint32_t, 2> bilinear_dims{}, bspline_dims{};
+            for (int a = 0; a < 2; ++a)
+                bilinear_dims[a] = std::clamp(ceil_pow2(s_typ[a] / h_bilinear), std::min(kMinLevelSize, prev_dims[a]), prev_dims[a]);
+            // A cubic B-spline lookup (4 bilinear fetches instead of 1) errs far less at the same h,
+            // since the level leaves its variance h^2/3 to the lookup. A size fits an axis when, at
+            // its typical texel, the lookup error is within the budget, h_a <= 1.5 sigma, and the
+            // variance the blur gives up, (h_a^2 - h_a,prev^2) / 3 (less the previous level's lookup
+            // variance, if it has one), is at most kMaxLookupVariance of the increment even where the
+            // stretch is one standard deviation of ln s_a above its median. The smallest size that
+            // fits each axis; the level takes it if that has fewer texels than the bilinear sizes.
+            auto bspline_fits = [&](int a, uint32_t size) {
+                const double h = s_typ[a] / size, h_prev = prev_bspline ? s_typ[a] / prev_dims[a] : 0.0;
+                return lookup_edge_error(h / sigma, true) * share <= options.level_error_budget &&
+                       h <= kMaxTexelPerSigma * sigma &&
+                       (h * h - h_prev * h_prev) / 3 * std::exp(2 * spread[a]) <= kMaxLookupVariance * lv.increment_mm2;
+            };
+            for (int a = 0; a < 2 && options.bspline_levels; ++a)
+                for (uint32_t size = prev_dims[a]; size >= std::min(kMinLevelSize, prev_dims[a]) && bspline_fits(a, size); size /= 2)
+                    bspline_dims[a] = size;
+            lv.bspline = bspline_dims[0] > 0 && bspline_dims[1] > 0 &&
+                         uint64_t(bspline_dims[0]) * bspline_dims[1] < uint64_t(bilinear_dims[0]) * bilinear_dims[1];
+            const std::array<uint32_t, 2> dims = lv.bspline ? bspline_dims : bilinear_dims;
+            lv.width = dims[0];
+            lv.height = dims[1];
             const int level = int(op.levels.size());
+            auto dims_str = [](std::array<uint32_t, 2> d) { return std::to_string(d[0]) + "x" + std::to_string(d[1]); };
+            const std::string texels = "texel " + fmt(s_typ[0] / dims[0]) + " x " + fmt(s_typ[1] / dims[1]) + " mm along u x v";
             const std::string size_note =
-                lv.size == N ? "full resolution"
-                             : "reduced to " + std::to_string(lv.size) + "^2 (texel " + fmt(texel_mm_at(lv.size)) +
-                                   " mm <= " + fmt(h_max) + " mm for a " + fmt(100 * options.level_error_budget) +
-                                   " % lookup-error budget)";
+                lv.bspline ? "reduced to " + dims_str(dims) + " (" + texels + "), looked up as a cubic B-spline (4 fetches; bilinear: " +
+                                 dims_str(bilinear_dims) + " for the " + fmt(100 * options.level_error_budget) +
+                                 " % lookup-error budget), its variance h^2/3 left out of the blur"
+                : dims[0] == N && dims[1] == N ? std::string("full resolution")
+                                               : "reduced to " + dims_str(dims) + " (" + texels + " <= " + fmt(h_bilinear) + " mm for a " +
+                                                     fmt(100 * options.level_error_budget) + " % lookup-error budget)";
+            // The variance the camera pass' lookups add along axis a, in uv^2 (D = 1 / (3 size_a^2)
+            // for a B-spline level, 0 for a bilinear one): the pass along a leaves out its change
+            // from the previous level's, s_a^2 (D_k - D_k-1) mm^2 at stretch s_a. Its kernel is made
+            // for the increment less that at the typical stretch (exact discrete variance, as every
+            // kernel here), and blur.frag rescales it where the stretch differs.
+            auto lookup_delta_uv2 = [&](int a) {
+                const double d = lv.bspline ? 1.0 / (3.0 * double(dims[a]) * dims[a]) : 0.0;
+                const double d_prev = prev_bspline ? 1.0 / (3.0 * double(prev_dims[a]) * prev_dims[a]) : 0.0;
+                return d - d_prev;
+            };
             // Each 1-D pass downsamples only along its own axis: the first (blur-u, say) goes from
-            // prev_size^2 to size x prev_size, the second from there to size^2. Taps sit on the source's texel grid
-            // (spacing: the atlas' typical mm per source texel along that axis); when the pass
-            // halves the resolution the output sample lies on a texel boundary, so the taps are
-            // offset by half a texel and still each read whole texels.
-            const bool halves = lv.size < prev_size;
+            // prev_w x prev_h to width x prev_h, the second from there to width x height. Taps sit on
+            // the source's texel grid (spacing: the atlas' typical mm per source texel along that
+            // axis); when the pass reduces its axis the output sample lies on a texel boundary, so
+            // the taps are offset by half a texel and still each read whole texels.
             // Area weights (energy-conserving stretch correction). The irradiance texels hold
             // (E J, J), J = |dP/du x dP/dv| / J_typ the surface area of the texel (alpha is coverage
             // times area), and every lookup divides by alpha: each tap counts with the area of the
@@ -747,8 +862,12 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                 // whose size drops far below its source's, a small object's atlas) takes every m-th
                 // texel, unpaired, kMaxHalfTaps a side: clamping the count instead cut the kernel
                 // (an 8 mm sphere at 1024^2: 0.77 of the 0.93 mm^2 asked, taps to 1.5 sigma).
-                const double h = (u ? st.mm_per_uv_u : st.mm_per_uv_v) / prev_size;
-                const double reach_texels = kKernelHalfWidthSigmas * std::sqrt(lv.increment_mm2) / h;
+                const int axis = u ? 0 : 1;
+                const bool halves = dims[axis] < prev_dims[axis];
+                const double h = s_typ[axis] / prev_dims[axis];
+                const double delta_uv2 = lookup_delta_uv2(axis);
+                const double kernel_mm2 = lv.increment_mm2 - s_typ[axis] * s_typ[axis] * delta_uv2;
+                const double reach_texels = kKernelHalfWidthSigmas * std::sqrt(kernel_mm2) / h;
                 const bool strided = reach_texels > 2 * kMaxHalfTaps + 1e-9;
                 const double stride = strided ? std::ceil(reach_texels / kMaxHalfTaps - 1e-9) : 1.0;
                 const double spacing = h * stride;
@@ -756,16 +875,16 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                     op.notes.push_back(gname + ": " + pass_kind_name(kind) + " taps " + fmt(stride) +
                                        " texels apart, farther than the source's blur (sigma " + fmt(std::sqrt(prev_var)) +
                                        " mm): it is sampled sparsely and may alias");
-                const auto texel_taps = make_blur_taps(lv.increment_mm2, spacing, strided ? kMaxHalfTaps : 2 * kMaxHalfTaps,
+                const auto texel_taps = make_blur_taps(kernel_mm2, spacing, strided ? kMaxHalfTaps : 2 * kMaxHalfTaps,
                                                        kKernelHalfWidthSigmas, halves);
                 PlannedPass b{kind, std::string(pass_kind_name(kind)) + tag + "[" + std::to_string(level) + "]"};
                 b.object = oi;
                 b.level = level;
-                // The first pass reduces its own axis only; the second gives size^2.
-                b.width = first && !u ? prev_size : lv.size;
-                b.height = first && u ? prev_size : lv.size;
+                // The first pass reduces its own axis only; the second gives width x height.
+                b.width = first && !u ? prev_w : lv.width;
+                b.height = first && u ? prev_h : lv.height;
                 const ResourceDesc out = first ? color_image(blur_temp_name(obj, level), b.width, b.height)
-                                               : level_image(obj, level, lv.size);
+                                               : level_image(obj, level, lv.width, lv.height);
                 b.reads = {sampled(first ? prev : temp), sampled(stretch)};
                 b.writes = {color_target(out)};
                 if (first) temp = out;
@@ -776,7 +895,13 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                     if (!first) b.curvature_variance_mm2 = term.variance_mm2 + prev_var;
                     b.chord_variance_mm2 = {prev_var, term.variance_mm2};
                 }
-                b.why = gname + ": adds " + fmt(lv.increment_mm2) + " mm^2, " + std::to_string(texel_taps.size()) +
+                b.lookup_compensation = delta_uv2 / kernel_mm2;
+                b.lookup_scale = lv.increment_mm2 / kernel_mm2;
+                b.why = gname + ": adds " + fmt(kernel_mm2) + " mm^2" +
+                        (delta_uv2 > 0 ? " (its lookup adds " + fmt(lv.increment_mm2 - kernel_mm2) + ")"
+                         : delta_uv2 < 0 ? " (with the " + fmt(kernel_mm2 - lv.increment_mm2) + " the previous level left to its lookup)"
+                                         : std::string()) +
+                        ", " + std::to_string(texel_taps.size()) +
                         (strided ? "-tap kernel " + fmt(stride) + " texels apart in " : "-texel kernel in ") +
                         std::to_string(b.taps.size()) + " bilinear fetches, " + size_note;
                 if (first && lv.v_first)
@@ -787,8 +912,10 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             }
             op.levels.push_back(lv);
             prev_var = term.variance_mm2;
-            prev_size = lv.size;
-            prev = level_image(obj, level, lv.size);
+            prev_w = lv.width;
+            prev_h = lv.height;
+            prev_bspline = lv.bspline;
+            prev = level_image(obj, level, lv.width, lv.height);
         }
         // Seams (issue 8): a blur tap that leaves a chart next to a seam edge reads the partner
         // chart across it (uv_seams.h: the seam map, made once from the UVs), so light crosses the
@@ -933,7 +1060,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             e.width = e.height = N;
             e.reads = shadow_reads;
             if (op.transmission()) e.reads.push_back(sampled(transmitted));
-            for (int l = 0; l < int(op.levels.size()); ++l) e.reads.push_back(level_image(obj, l, op.levels[l].size));
+            for (int l = 0; l < int(op.levels.size()); ++l) e.reads.push_back(level_image(obj, l, op.levels[l].width, op.levels[l].height));
             e.writes = {color_target(color_image(exitance_name(obj), N, N))};
             e.why = "requested: diffuse exitance in texture space (energy checks, --dump-passes)";
             plan.passes.push_back(e);
@@ -950,7 +1077,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         if (!op.texture_space) continue;
         const Object& obj = scene.objects[op.object];
         const uint32_t N = op.irradiance_size;
-        for (int l = 0; l < int(op.levels.size()); ++l) fin.reads.push_back(level_image(obj, l, op.levels[l].size));
+        for (int l = 0; l < int(op.levels.size()); ++l) fin.reads.push_back(level_image(obj, l, op.levels[l].width, op.levels[l].height));
         if (op.transmission()) fin.reads.push_back(color_image(transmitted_name(obj), N, N));
     }
     const ResourceDesc hdr = color_image(hdr_name(), options.width, options.height);

@@ -51,9 +51,13 @@ struct RenderOptions {
     // atlas once and run the irradiance pass over its texels. false: rasterise the mesh into the
     // atlas every frame, as deforming meshes always do (tests compare the two).
     bool baked_surface = true;
-    // Largest bilinear-lookup error a reduced-resolution level may add, as a fraction of the
-    // channel's total reflectance (see make_frame_plan).
+    // Largest lookup error a reduced-resolution level may add, as a fraction of the channel's
+    // total reflectance (see make_frame_plan).
     double level_error_budget = 0.005;
+    // A level may be looked up as a cubic B-spline (4 bilinear fetches; its variance h^2/3 left out
+    // of the level's blur) where that lets it run at a lower resolution than a bilinear lookup.
+    // false: every level bilinear (comparison).
+    bool bspline_levels = true;
     // Largest error at a hard shadow edge, against the physical response of the whole profile,
     // that the plan accepts without a note (see expected_edge_error).
     double edge_error_budget = 0.03;
@@ -160,6 +164,14 @@ struct PlannedPass {
     // normal curvature of the pass' lines and (second pass) the weight of the 3-D distance's
     // kernel on a curved surface (see make_frame_plan; zero: none).
     std::array<double, 2> chord_variance_mm2{0, 0};
+    // Blur passes of a level looked up as a cubic B-spline (or after one): the lookup's variance
+    // along this pass' axis changes by s^2 dD at stretch s (dD = D_k - D_{k-1} in uv^2, D = 1 / (3
+    // size^2)), which the pass leaves out. Its taps are made for v_kernel = dv_k - s_typ^2 dD (s_typ
+    // the atlas' typical stretch); at stretch s they are scaled to the variance
+    // dv_k - s^2 dD = v_kernel (lookup_scale - s^2 lookup_compensation), lookup_scale = dv_k / v_kernel,
+    // lookup_compensation = dD / v_kernel (see make_frame_plan).
+    double lookup_compensation = 0;
+    double lookup_scale = 1;
     // Screen-space passes: the pixels they touch (x, y, width, height; the object's projected
     // bounds, so the cost follows the pixels it covers) and the depth difference beyond which a
     // tap is not on the centre's surface (mm).
@@ -175,10 +187,11 @@ struct PlannedLevel {
     int gaussian = -1;              // index into the profile's (sorted) Gaussians
     double variance_mm2 = 0;        // total variance of this level
     double increment_mm2 = 0;       // variance added by this level's blur
-    uint32_t size = 0;              // resolution of this level's textures
+    uint32_t width = 0, height = 0; // resolution of this level's textures along u and along v
     sss::Rgb weight{0, 0, 0};
     int taps = 0;                   // bilinear fetches per texel, both passes
     bool v_first = false;           // blur-v runs before blur-u (see make_frame_plan)
+    bool bspline = false;           // the camera pass looks it up as a cubic B-spline (else bilinear)
 };
 
 struct ObjectPlan {
@@ -186,7 +199,8 @@ struct ObjectPlan {
     ObjectMethod method = ObjectMethod::Local;
     bool texture_space = false;     // method == TextureSpace
     bool screen_space() const { return method == ObjectMethod::ScreenSpace; }
-    // Screen space: the object's pixels (x, y, width, height) from its projected bounding sphere.
+    // Screen and texture space: the pixels (x, y, width, height) the object may cover, from its
+    // projected mesh bounds (object_screen_rect).
     std::array<uint32_t, 4> screen_rect{0, 0, 0, 0};
     // Method auto: the choice, its predicted error and cost, and why (see src/render/lod.h).
     double predicted_error = -1;    // < 0: not predicted (method not auto)
@@ -270,6 +284,19 @@ sss::Rgb expected_edge_error(const sss::DiffusionProfile& profile, const std::ve
 // s_k above.
 double drawn_narrow_sigma_mm(double sigma_mm, double map_texel_mm);
 
+// A blurred level of total variance sigma^2 stored at texel h and looked up at the pixel: the
+// largest error of its response to a sharp edge, Phi(x / sigma), as a fraction of its weight, over
+// every x and every phase of the texel grid, at r = h / sigma.
+// - bilinear: the linear-interpolation bound h^2/8 max|f''| = 0.242 r^2 / 8 (the texels hold the
+//   level exactly);
+// - cubic B-spline (Sigg & Hadwiger 2005, GPU Gems 2 ch. 20): the texels hold the level blurred by
+//   sigma^2 - h^2/3 only, since a cubic B-spline of texel h adds variance h^2/3 at every phase (its
+//   second moment is phase-independent, Marsden's identity; the tent's is not). What is left is the
+//   B-spline's fourth-moment deviation from a Gaussian and the aliasing of the coarser samples,
+//   measured by a scan of the reconstruction (0.27 % at r = 1 against 2.9 % bilinear). NaN for
+//   r >= sqrt(3), where nothing is left for the blur.
+double lookup_edge_error(double texel_per_sigma, bool bspline);
+
 // Screen radius in pixels of a world bounding sphere, and the texture-space irradiance size the
 // plan gives an object of that footprint (texels across, and the power of two it is rounded to).
 double screen_radius_px(const Camera& cam, const RenderOptions& o, glm::vec3 center, float radius);
@@ -305,6 +332,9 @@ std::string screen_level_name(int level);
 // frame if a corner is behind the eye).
 std::array<uint32_t, 4> screen_rect(const Camera& cam, const SceneBounds& bounds, const glm::mat4& model, glm::vec3 lo,
                                     glm::vec3 hi, uint32_t width, uint32_t height);
+// screen_rect of an object's mesh bounds ({0, 0, 0, 0} without vertices).
+std::array<uint32_t, 4> object_screen_rect(const Scene& scene, const SceneBounds& bounds, const Object& obj,
+                                           const RenderOptions& options);
 
 // What light `light` sends through the object's thin parts towards the camera (the plan's
 // transmission rule, see make_frame_plan). Over vertices v facing the camera, a vertex is a lit

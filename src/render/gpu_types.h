@@ -62,6 +62,8 @@ struct PostPush {
     float curvature_variance; // PlannedPass::curvature_variance_mm2 (0: none)
     float tap_reach_mm;       // blur: the farthest tap's offset (the seam test, blur.frag)
     glm::vec2 chord_variance; // PlannedPass::chord_variance_mm2 (0: none)
+    float lookup_compensation;  // PlannedPass::lookup_compensation
+    float lookup_scale;         // PlannedPass::lookup_scale
 };
 
 // shaders/screen_common.glsl's push block.

@@ -32,7 +32,8 @@ constexpr double kTextureMsPerFetch = 13.5e-6, kScreenMsPerFetch = 5.6e-6;
 }  // namespace
 
 // Measured by tools/lod-table (build/bin/lod-table --size 320x180, lavapipe, one run, after
-// issue 8's edge-resolved shadows and the blur's normal-curvature terms): the
+// issue 8's edge-resolved shadows and the blur's normal-curvature terms; the three closest rows
+// again after level sizes per axis and cubic B-spline lookups, which only larger atlases change): the
 // default scene's bust (skin1, sigma_w 2.88 mm) with the camera moved along its line of sight, so
 // the pixel footprint is the variable; each cheaper method's frame against texture space's at the
 // plan's size, relative RMS of the diffuse radiance (sss-bench's measure, worst channel, silhouette
@@ -44,9 +45,9 @@ constexpr double kTextureMsPerFetch = 13.5e-6, kScreenMsPerFetch = 5.6e-6;
 // is local diffuse.
 const std::vector<LodSample>& lod_error_table() {
     static const std::vector<LodSample> table = {
-        {0.0262, 0.1209, 0.0241},  // factor 0.25: pixel 0.075 mm, 56575 pixels
-        {0.1063, 0.1247, 0.0621},  // factor 0.35: pixel 0.306 mm, 51350 pixels
-        {0.2410, 0.0992, 0.0532},  // factor 0.50: pixel 0.695 mm, 31883 pixels
+        {0.0262, 0.1200, 0.0236},  // factor 0.25: pixel 0.075 mm, 56575 pixels
+        {0.1063, 0.1233, 0.0632},  // factor 0.35: pixel 0.306 mm, 51350 pixels
+        {0.2410, 0.0989, 0.0548},  // factor 0.50: pixel 0.695 mm, 31883 pixels
         {0.3822, 0.0672, 0.0527},  // factor 0.70: pixel 1.101 mm, 19687 pixels
         {0.5769, 0.0650, 0.0484},  // factor 1.00: pixel 1.662 mm, 10028 pixels
         {0.8272, 0.0642, 0.0269},  // factor 1.40: pixel 2.383 mm, 4999 pixels
@@ -98,6 +99,14 @@ double pass_fetches(const PlannedPass& p) {
         case PassKind::ScreenComposite: return double(p.rect[2]) * p.rect[3] * double(p.reads.size());
         default: return double(p.width) * p.height * double(std::max<size_t>(p.taps.size(), 1));
     }
+}
+
+double camera_lookup_fetches(const ObjectPlan& op) {
+    const double pixels = double(op.screen_rect[2]) * op.screen_rect[3];
+    double fetches = 0;
+    for (const auto& lv : op.levels)
+        if (lv.bspline) fetches += 3.0 * pixels;
+    return fetches;
 }
 
 LodChoice choose_lod(const Scene& scene, const ObjectStats& st, const RenderOptions& options, int oi, double screen_cost,

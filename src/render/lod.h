@@ -40,6 +40,10 @@ struct LodChoice {
 // least one per pixel. Passes every method pays (shadow maps, the camera pass, the tone map) and
 // those made once for a static mesh (stretch, surface bake) count 0.
 double pass_fetches(const PlannedPass& pass);
+// Fetches the camera pass makes for an object's levels beyond one bilinear lookup each: 3 per
+// pixel of its screen rectangle for every level looked up as a cubic B-spline (4 fetches). The
+// per-fetch times below were fitted on plans without them.
+double camera_lookup_fetches(const ObjectPlan& op);
 
 // The cheapest candidate whose predicted error is within options.error_budget; texture space
 // (error 0 by definition) always qualifies. Costs: the fetches of the object's passes in a plan

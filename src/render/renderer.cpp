@@ -788,6 +788,10 @@ struct Renderer::PassRecording {
         const ObjectPlan& op = plan.objects[oi];
         sc.set(15, texture_space || op.screen_space() ? int(std::min(op.narrow.size(), size_t(kMaxNarrow))) : 0);
         sc.set(16, plan.objects[oi].narrow_steps);
+        int bspline_levels = 0;  // bit k: level k is looked up as a cubic B-spline
+        for (size_t k = 0; k < op.levels.size(); ++k)
+            if (op.levels[k].bspline) bspline_levels |= 1 << k;
+        sc.set(17, texture_space ? bspline_levels : 0);
         return sc;
     }
     static std::string spec_key(const gpu::SpecializationConstants& sc) {
@@ -1032,6 +1036,8 @@ void Renderer::PassRecording::blur() {
     push.curvature_axis = pass.kind == PassKind::BlurU ? glm::vec2(0, 1) : glm::vec2(1, 0);
     push.curvature_variance = float(pass.curvature_variance_mm2);  // 0 without stretch correction (the plan)
     push.chord_variance = glm::vec2(float(pass.chord_variance_mm2[0]), float(pass.chord_variance_mm2[1]));
+    push.lookup_compensation = float(pass.lookup_compensation);
+    push.lookup_scale = float(pass.lookup_scale);
     if (!plan.options.stretch_correction)  // one isotropic scale for the whole atlas
         push.constant_stretch = glm::vec2(float(std::sqrt(st.mm_per_uv_u * st.mm_per_uv_v)));
     // The tap count is a specialisation constant: a loop of fixed length is unrolled,

@@ -71,7 +71,7 @@ TEST(FramePlanBudget, LevelResolutionFollowsTheErrorBudget) {
         std::vector<uint32_t> s;
         // The plan must outlive the loop: a range-for over a member of a temporary reads freed memory.
         const render::FramePlan plan = render::make_frame_plan(scene, stats, o, {});
-        for (const auto& lv : plan.objects[0].levels) s.push_back(lv.size);
+        for (const auto& lv : plan.objects[0].levels) s.push_back(lv.width * lv.height);
         return s;
     };
     const auto tight = sizes(1e-5), normal = sizes(0.005), loose = sizes(0.05);
@@ -86,6 +86,54 @@ TEST(FramePlanBudget, LevelResolutionFollowsTheErrorBudget) {
     // A tight budget keeps every level at the highest resolution the 1.5-sigma cap allows; the
     // default budget moves the widest, lightest Gaussian (v = 7.41 mm^2, red weight 0.078) down.
     EXPECT_LT(normal.back(), tight.back());
+}
+
+// The lookup error the level sizes follow (lookup_edge_error). Its premise, checked here on its own:
+// the cubic B-spline's translates have the same second moment, 1/3 texel^2, at every phase
+// (Marsden's identity), while the tent's, t (1 - t), depends on it. Its values, against a finer
+// scan written here (64 phases, x every 0.002 sigma): the bilinear closed form 0.242 r^2 / 8, the
+// B-spline well under a fifth of it up to r = 1, growing with r, undefined from r = sqrt(3).
+TEST(FramePlanBudget, CubicBSplineLookupErrsFarLessThanBilinear) {
+    auto B = [](double t) {
+        t = std::abs(t);
+        return t < 1 ? (4 - 6 * t * t + 3 * t * t * t) / 6 : t < 2 ? (2 - t) * (2 - t) * (2 - t) / 6 : 0.0;
+    };
+    for (double t : {0.0, 0.1, 0.25, 0.5, 0.8}) {
+        double w = 0, m1 = 0, m2 = 0;
+        for (int i = -3; i <= 3; ++i) w += B(t - i), m1 += B(t - i) * (t - i), m2 += B(t - i) * (t - i) * (t - i);
+        EXPECT_NEAR(w, 1.0, 1e-12);
+        EXPECT_NEAR(m1, 0.0, 1e-12);
+        EXPECT_NEAR(m2, 1.0 / 3.0, 1e-12) << "phase " << t;
+    }
+    auto Phi = [](double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); };
+    auto scan = [&](double r, bool bspline) {  // sigma = 1; the B-spline's level is blurred by 1 - r^2/3
+        const double s = bspline ? std::sqrt(1 - r * r / 3) : 1.0;
+        double worst = 0;
+        for (int p = 0; p < 64; ++p)
+            for (int j = -2000; j <= 2000; ++j) {
+                const double x = 0.002 * j;
+                double value = 0;
+                for (int i = int(std::floor(x / r - p / 64.0)) - 2; i <= int(std::floor(x / r - p / 64.0)) + 3; ++i) {
+                    const double xi = (i + p / 64.0) * r, t = (x - xi) / r;
+                    value += (bspline ? B(t) : std::max(0.0, 1 - std::abs(t))) * Phi(xi / s);
+                }
+                worst = std::max(worst, std::abs(value - Phi(x)));
+            }
+        return worst;
+    };
+    double previous = 0;
+    for (double r : {0.25, 0.5, 0.75, 1.0, 1.25}) {
+        const double bilinear = render::lookup_edge_error(r, false), bspline = render::lookup_edge_error(r, true);
+        EXPECT_NEAR(bilinear, 0.242 * r * r / 8, 1e-12);
+        EXPECT_LE(scan(r, false), bilinear * 1.001) << "the bilinear bound holds at r = " << r;
+        EXPECT_NEAR(bspline, scan(r, true), 0.05 * scan(r, true) + 2e-5) << "r = " << r;
+        if (r <= 1.0) {
+            EXPECT_LT(bspline, bilinear / 5) << "r = " << r;
+        }
+        EXPECT_GT(bspline, previous);
+        previous = bspline;
+    }
+    EXPECT_TRUE(std::isnan(render::lookup_edge_error(std::sqrt(3.0), true)));
 }
 
 // The plan's expected edge error against its definition, by an independent brute-force scan. The
@@ -174,10 +222,11 @@ TEST(FramePlanExtremes, ExtremeFiniteSceneValuesStayInsideThePlanRanges) {
             if (!op.texture_space) continue;
             EXPECT_GE(op.irradiance_size, 128u) << what;
             EXPECT_LE(op.irradiance_size, 2048u) << what;
-            for (const auto& lv : op.levels) {
-                EXPECT_EQ(lv.size & (lv.size - 1), 0u) << what;
-                EXPECT_LE(lv.size, op.irradiance_size) << what;
-            }
+            for (const auto& lv : op.levels)
+                for (uint32_t size : {lv.width, lv.height}) {
+                    EXPECT_EQ(size & (size - 1), 0u) << what;
+                    EXPECT_LE(size, op.irradiance_size) << what;
+                }
         }
     };
     const scene::Scene base = scene::default_scene();

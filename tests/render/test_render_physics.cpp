@@ -3,6 +3,7 @@
 // and energy conservation on a sphere.
 #include <algorithm>
 #include <cstdio>
+#include <functional>
 #include <cmath>
 #include <numbers>
 
@@ -50,7 +51,9 @@ struct EdgeSample {
 };
 
 std::vector<EdgeSample> edge_response(glm::vec2 uv_scale, bool across_v, bool stretch_correction, int edge_texel,
-                                      const sss::DiffusionProfile& profile = test_profile(), int kTex = 512) {
+                                      const sss::DiffusionProfile& profile = test_profile(), int kTex = 512,
+                                      const std::function<void(render::RenderOptions&)>& adjust = {},
+                                      std::vector<render::PlannedLevel>* levels = nullptr) {
     auto scene = slab_scene(profile, uv_scale, across_v ? 100.0f : 25.0f);
     auto& mat = scene.objects[0].material;
     mat.albedo_texture = edge_texture(kTex, across_v, edge_texel);
@@ -62,10 +65,12 @@ std::vector<EdgeSample> edge_response(glm::vec2 uv_scale, bool across_v, bool st
     o.irradiance_size = kTex;
     o.specular = false;
     o.stretch_correction = stretch_correction;
-    r.render(r.plan(o));
+    if (adjust) adjust(o);
+    const auto plan = r.plan(o);
+    if (levels) *levels = plan.objects.at(0).levels;
+    r.render(plan);
     const auto hdr = r.read_hdr();
     EXPECT_TRUE(all_finite(hdr));
-
     // Slab top: u = s_u (x/100 + 1/2), v = s_v (1/2 - y/100); image row 0 is +y.
     const double edge_uv = double(edge_texel) / kTex;
     const double edge_mm = across_v ? 100.0 * (0.5 - edge_uv / uv_scale.y) : 100.0 * (edge_uv / uv_scale.x - 0.5);
@@ -160,6 +165,60 @@ TEST_F(GpuTest, EdgeResponseOfAWideGaussianOnAFineAtlasMatchesErf) {
     std::printf("wide Gaussian, edge along u at 1024^2: %zu samples, max |error| = %.4f of the plateau\n", samples.size(),
                 max_error(samples));
     EXPECT_LE(max_error(samples), 0.02);
+}
+
+// A reduced level looked up as a cubic B-spline (frame_plan.cpp, lookup_edge_error): one Gaussian
+// (sigma 2 mm) on a 512^2 atlas over 100 mm runs at 64^2 (texel 1.56 mm = 0.78 sigma), the level
+// blurred by sigma^2 - h^2/3 and the lookup adding the rest. Against Phi(d / sigma) it may err by
+// the chain's own error (the same level at full resolution, a budget of 1e-5) plus the 0.5 %
+// lookup budget; the same 64^2 level looked up bilinearly (allowed by a 2 % budget) errs by about
+// 0.242 (h / sigma)^2 / 8 = 1.8 % more.
+TEST_F(GpuTest, ReducedLevelLookedUpAsCubicBSplineMatchesErf) {
+    sss::DiffusionProfile wide;
+    wide.eta = 1.4;
+    wide.gaussians = {{4.0, {0.5, 0.5, 0.5}}};
+    struct Run {
+        const char* name;
+        double budget;
+        bool bspline;
+        std::vector<render::PlannedLevel> levels;
+        double error = 0;
+    };
+    Run runs[] = {{"full resolution", 1e-5, false, {}}, {"cubic B-spline", 0.005, true, {}}, {"bilinear", 0.02, false, {}}};
+    for (Run& run : runs) {
+        const auto samples = edge_response({1, 1}, false, true, 261, wide, 512, [&](render::RenderOptions& o) {
+            o.bspline_levels = run.bspline;
+            o.level_error_budget = run.budget;
+        }, &run.levels);
+        ASSERT_GT(samples.size(), 50u);
+        ASSERT_EQ(run.levels.size(), 1u);
+        run.error = max_error(samples);
+        std::printf("sigma 2 mm, %s: level %ux%u, edge max |error| %.4f of the plateau\n", run.name, run.levels[0].width,
+                    run.levels[0].height, run.error);
+    }
+    EXPECT_EQ(runs[0].levels[0].width, 512u);
+    EXPECT_FALSE(runs[0].levels[0].bspline);
+    EXPECT_TRUE(runs[1].levels[0].bspline);
+    EXPECT_EQ(runs[1].levels[0].width, 64u);
+    EXPECT_EQ(runs[1].levels[0].height, 64u);
+    EXPECT_FALSE(runs[2].levels[0].bspline);
+    EXPECT_EQ(runs[2].levels[0].width, 64u);
+    EXPECT_LE(runs[1].error, runs[0].error + 0.005);
+    EXPECT_GT(runs[2].error, runs[0].error + 0.01);
+
+    // The level leaves out s^2 h_uv^2 / 3 at each texel's own stretch s: with v squeezed 1:3 (300 mm
+    // per unit v), the edge across v sees three times the mm per texel of the unsqueezed slab.
+    std::vector<render::PlannedLevel> squeezed_levels;
+    const auto squeezed = edge_response({1, 1.0f / 3.0f}, true, true, 85, wide, 512, {}, &squeezed_levels);
+    const auto squeezed_full = edge_response({1, 1.0f / 3.0f}, true, true, 85, wide, 512,
+                                             [](render::RenderOptions& o) { o.level_error_budget = 1e-5, o.bspline_levels = false; });
+    ASSERT_EQ(squeezed_levels.size(), 1u);
+    std::printf("sigma 2 mm, v squeezed 1:3: level %ux%u (%s), edge across v max |error| %.4f; at full resolution %.4f\n",
+                squeezed_levels[0].width, squeezed_levels[0].height, squeezed_levels[0].bspline ? "cubic B-spline" : "bilinear", max_error(squeezed),
+                max_error(squeezed_full));
+    EXPECT_TRUE(squeezed_levels[0].bspline);
+    EXPECT_EQ(squeezed_levels[0].height, 4 * squeezed_levels[0].width);  // each axis' texel from its own mm per uv
+    EXPECT_LE(max_error(squeezed), max_error(squeezed_full) + 0.005);
 }
 
 TEST_F(GpuTest, StretchCorrectionMakesEdgeResponseInvariantToUvScale) {

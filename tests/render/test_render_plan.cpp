@@ -103,7 +103,7 @@ TEST_F(GpuTest, SubTexelGaussianIsNotBlurredAndItsWeightJoinsTheUnblurredTerms) 
                                            [](const auto& p) { return p.name.rfind("blur-", 0) == 0; });
     EXPECT_EQ(blur_passes, 2 * blurred);
     // Wide Gaussians run at reduced resolution, never above the irradiance size.
-    EXPECT_LT(op.levels.back().size, op.irradiance_size);
+    EXPECT_LT(op.levels.back().width * op.levels.back().height, op.irradiance_size * op.irradiance_size);
     expect_runs_exactly_the_plan(r, plan);
 }
 
