@@ -24,7 +24,8 @@ void main() {
     vec2 uv = gl_FragCoord.xy / pc.target_size;
     vec4 stretch = texture(stretch_tex, uv);
     vec2 mm_per_uv = pc.use_stretch_map != 0 ? stretch.xy : pc.constant_stretch;
-    vec2 step_uv = pc.direction / max(dot(mm_per_uv, pc.direction), 1e-6);
+    float s_axis = dot(mm_per_uv, pc.direction);  // mm per uv along this pass' axis
+    vec2 step_uv = pc.direction / max(s_axis, 1e-6);
     // The profile is a function of 3-D distance; along a line of normal curvature kappa the chord
     // 2 rho sin(s / 2 rho) is shorter than the arc s, so over the surface the kernel is wider than
     // the profile: to first order in x = v kappa^2 its variance is v (1 + x / 2) (frame_plan.cpp),
@@ -45,7 +46,6 @@ void main() {
     // A level the camera pass looks up as a cubic B-spline leaves the lookup's variance, s^2 h^2/3
     // along this axis at stretch s, out of its blur; the taps are made for it at the typical
     // stretch (frame_plan.cpp, PlannedPass::lookup_scale), so elsewhere they are rescaled.
-    float s_axis = dot(mm_per_uv, pc.direction);
     step_uv *= sqrt(max(min(widening, 2.0) * pc.lookup_scale - s_axis * s_axis * pc.lookup_compensation, 0.05));
     vec4 sum = vec4(0.0);
     // Taps reaching no farther than the nearest seam read where they land (most texels).

@@ -205,7 +205,7 @@ void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBo
     const double r_px = screen_radius_px(scene.camera, options, st.center, st.radius);
     const double radius_mm = st.radius / obj.world_units_per_mm;
     op.pixel_mm = r_px > 0 ? radius_mm / r_px : 0.0;
-    op.screen_rect = object_screen_rect(scene, bounds, obj, options);
+    op.screen_rect = object_screen_rect(scene, bounds, obj, st, options);
     const auto& rect = op.screen_rect;
     for (const char* k : {"stretch", "irradiance", "blur"})
         plan.left_out.push_back({k + tag, "screen-space diffusion: no texture atlas"});
@@ -484,11 +484,9 @@ std::array<uint32_t, 4> screen_rect(const Camera& cam, const SceneBounds& bounds
 }
 
 std::array<uint32_t, 4> object_screen_rect(const Scene& scene, const SceneBounds& bounds, const Object& obj,
-                                           const RenderOptions& options) {
+                                           const ObjectStats& st, const RenderOptions& options) {
     if (obj.mesh.vertices.empty()) return {0, 0, 0, 0};
-    glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
-    for (const Vertex& v : obj.mesh.vertices) lo = glm::min(lo, v.position), hi = glm::max(hi, v.position);
-    return screen_rect(scene.camera, bounds, obj.model, lo, hi, options.width, options.height);
+    return screen_rect(scene.camera, bounds, obj.model, st.object_lo, st.object_hi, options.width, options.height);
 }
 
 namespace {
@@ -663,7 +661,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         }
         op.texture_space = true;
         op.method = ObjectMethod::TextureSpace;
-        op.screen_rect = object_screen_rect(scene, bounds, obj, options);
+        op.screen_rect = object_screen_rect(scene, bounds, obj, st, options);
 
         // Irradiance size: pinned, or matched to the object's pixel density on screen. A surface
         // patch facing the camera at the bounding sphere's distance gets kTexelsPerPixel texels
@@ -759,11 +757,15 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             // variance, if it has one), is at most kMaxLookupVariance of the increment even where the
             // stretch is one standard deviation of ln s_a above its median. The smallest size that
             // fits each axis; the level takes it if that has fewer texels than the bilinear sizes.
+            // D = 1 / (3 size^2): the variance in uv^2 a cubic B-spline lookup adds along an axis of
+            // that size (a bilinear one: 0, as the budget above counts its error instead).
+            auto lookup_uv2 = [](bool bspline, uint32_t size) { return bspline ? 1.0 / (3.0 * double(size) * size) : 0.0; };
             auto bspline_fits = [&](int a, uint32_t size) {
-                const double h = s_typ[a] / size, h_prev = prev_bspline ? s_typ[a] / prev_dims[a] : 0.0;
+                const double h = s_typ[a] / size;
+                const double given_up_mm2 = s_typ[a] * s_typ[a] * (lookup_uv2(true, size) - lookup_uv2(prev_bspline, prev_dims[a]));
                 return lookup_edge_error(h / sigma, true) * share <= options.level_error_budget &&
                        h <= kMaxTexelPerSigma * sigma &&
-                       (h * h - h_prev * h_prev) / 3 * std::exp(2 * spread[a]) <= kMaxLookupVariance * lv.increment_mm2;
+                       given_up_mm2 * std::exp(2 * spread[a]) <= kMaxLookupVariance * lv.increment_mm2;
             };
             for (int a = 0; a < 2 && options.bspline_levels; ++a)
                 for (uint32_t size = prev_dims[a]; size >= std::min(kMinLevelSize, prev_dims[a]) && bspline_fits(a, size); size /= 2)
@@ -783,15 +785,12 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                 : dims[0] == N && dims[1] == N ? std::string("full resolution")
                                                : "reduced to " + dims_str(dims) + " (" + texels + " <= " + fmt(h_bilinear) + " mm for a " +
                                                      fmt(100 * options.level_error_budget) + " % lookup-error budget)";
-            // The variance the camera pass' lookups add along axis a, in uv^2 (D = 1 / (3 size_a^2)
-            // for a B-spline level, 0 for a bilinear one): the pass along a leaves out its change
-            // from the previous level's, s_a^2 (D_k - D_k-1) mm^2 at stretch s_a. Its kernel is made
-            // for the increment less that at the typical stretch (exact discrete variance, as every
-            // kernel here), and blur.frag rescales it where the stretch differs.
+            // The pass along axis a leaves out the change of the camera pass' lookup variance from the
+            // previous level's, s_a^2 (D_k - D_k-1) mm^2 at stretch s_a. Its kernel is made for the
+            // increment less that at the typical stretch (exact discrete variance, as every kernel
+            // here), and blur.frag rescales it where the stretch differs.
             auto lookup_delta_uv2 = [&](int a) {
-                const double d = lv.bspline ? 1.0 / (3.0 * double(dims[a]) * dims[a]) : 0.0;
-                const double d_prev = prev_bspline ? 1.0 / (3.0 * double(prev_dims[a]) * prev_dims[a]) : 0.0;
-                return d - d_prev;
+                return lookup_uv2(lv.bspline, dims[a]) - lookup_uv2(prev_bspline, prev_dims[a]);
             };
             // Each 1-D pass downsamples only along its own axis: the first (blur-u, say) goes from
             // prev_w x prev_h to width x prev_h, the second from there to width x height. Taps sit on

@@ -332,9 +332,9 @@ std::string screen_level_name(int level);
 // frame if a corner is behind the eye).
 std::array<uint32_t, 4> screen_rect(const Camera& cam, const SceneBounds& bounds, const glm::mat4& model, glm::vec3 lo,
                                     glm::vec3 hi, uint32_t width, uint32_t height);
-// screen_rect of an object's mesh bounds ({0, 0, 0, 0} without vertices).
+// screen_rect of an object's mesh bounds (ObjectStats' object-space box; {0, 0, 0, 0} without vertices).
 std::array<uint32_t, 4> object_screen_rect(const Scene& scene, const SceneBounds& bounds, const Object& obj,
-                                           const RenderOptions& options);
+                                           const ObjectStats& st, const RenderOptions& options);
 
 // What light `light` sends through the object's thin parts towards the camera (the plan's
 // transmission rule, see make_frame_plan). Over vertices v facing the camera, a vertex is a lit

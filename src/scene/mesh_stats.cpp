@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -45,8 +46,12 @@ std::vector<ObjectStats> compute_scene_stats(const Scene& scene) {
         std::vector<std::pair<double, double>> su, sv;
         glm::vec3 lo(1e30f), hi(-1e30f);
         std::vector<glm::dvec3> world(obj.mesh.vertices.size());
+        s.object_lo = glm::vec3(std::numeric_limits<float>::max());
+        s.object_hi = glm::vec3(-std::numeric_limits<float>::max());
         for (size_t i = 0; i < world.size(); ++i) {
-            world[i] = glm::dvec3(obj.model * glm::vec4(obj.mesh.vertices[i].position, 1.0f));
+            const glm::vec3 p = obj.mesh.vertices[i].position;
+            s.object_lo = glm::min(s.object_lo, p), s.object_hi = glm::max(s.object_hi, p);
+            world[i] = glm::dvec3(obj.model * glm::vec4(p, 1.0f));
             lo = glm::min(lo, glm::vec3(world[i]));
             hi = glm::max(hi, glm::vec3(world[i]));
         }

@@ -24,6 +24,7 @@ struct ObjectStats {
     double surface_area_mm2 = 0;
     glm::vec3 center{0.0f};                   // world bounding sphere
     float radius = 0.0f;
+    glm::vec3 object_lo{0.0f}, object_hi{0.0f};  // the mesh's bounding box in object space (screen rectangles)
     MeshThickness thickness;                  // along inward normals, and a ray caster (transmission)
     std::vector<SeamSide> uv_seams;           // both sides of each UV seam edge (uv_seams.h), objects with a profile
     // Per triangle, how many of its vertices lie inside another closed part of the mesh

@@ -95,7 +95,9 @@ TEST_F(GpuTest, SubTexelGaussianIsNotBlurredAndItsWeightJoinsTheUnblurredTerms) 
     }
     for (size_t k = 0; k < op.narrow.size(); ++k) {
         EXPECT_LT(op.narrow[k].sigma_mm, op.texel_mm);
-        if (k) EXPECT_GE(op.narrow[k].sigma_mm, op.narrow[k - 1].sigma_mm);
+        if (k) {
+            EXPECT_GE(op.narrow[k].sigma_mm, op.narrow[k - 1].sigma_mm);
+        }
     }
     EXPECT_EQ(int(op.levels.size()), blurred);
     for (const auto& lv : op.levels) EXPECT_NE(lv.gaussian, 0);
