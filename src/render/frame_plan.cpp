@@ -40,6 +40,8 @@ constexpr double kScreenKernelHalfWidthSigmas = 3.0;
 // The texture carries only Gaussians at least a texel wide (the narrower ones are evaluated at the
 // pixel in the camera pass), so half a texel per pixel keeps every blurred level at >= 2 pixels.
 constexpr double kTexelsPerPixel = 0.5;               // matches MAX_TAPS = 31 in shaders/blur.frag
+// The coarsest screen-space grid: 8 x 8 frame pixels a pixel.
+constexpr uint32_t kMaxScreenScale = 8;
 
 
 std::string fmt(double v, int precision = 3) {
@@ -85,8 +87,27 @@ double footprint_irradiance_texels(const ObjectStats& st, double r_px, double ra
 uint32_t footprint_irradiance_size(double texels) {
     return std::clamp(round_pow2(texels), kMinIrradianceSize, kMaxIrradianceSize);
 }
+double atlas_texel_mm(const ObjectStats& st, uint32_t size) { return std::sqrt(st.mm_per_uv_u * st.mm_per_uv_v) / size; }
 
 namespace {
+
+// The share of a Gaussian in the channel where it weighs most, max_c w_c / W_c (W_c the profile's
+// total reflectance): the scale of its level's lookup error in that channel's plateau.
+double level_share(const sss::Rgb& weights, const sss::Rgb& total) {
+    double share = 0;
+    for (int c = 0; c < 3; ++c)
+        if (total[c] > 0) share = std::max(share, weights[c] / total[c]);
+    return std::max(share, 1e-12);
+}
+
+// Level resolution from an error budget. For a blurred sharp edge a bilinear lookup errs by at
+// most e(h / sigma) = 0.242 h^2 / (8 sigma^2) of the level's weight (lookup_edge_error); keeping
+// that below budget x (channel's total reflectance) gives h <= sigma sqrt(8 budget / (0.242 share)),
+// and h stays within kMaxTexelPerSigma sigma whatever the budget. So a wide or light Gaussian runs
+// at 1/2, 1/4, ... resolution, a heavy narrow one at full (texture space's levels, screen space's grids).
+double level_texel_limit_mm(double sigma, double share, double budget) {
+    return sigma * std::min(kMaxTexelPerSigma, std::sqrt(8.0 * budget / (0.242 * share)));
+}
 
 }  // namespace
 
@@ -217,79 +238,207 @@ void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBo
         return;
     }
     double prev_var = 0;
+    uint32_t prev_scale = 1;  // the previous level's grid (frame pixels per pixel)
+    const uint32_t W = options.width, H = options.height;
+    const sss::Rgb total = profile.weight_sum();
+    // The chain's cell: a Gaussian narrower than the texel texture space would have at its plan size
+    // for this footprint (footprint_irradiance_size; about 1 / kTexelsPerPixel pixels, within the
+    // power of two's rounding), and at least a pixel, joins the unblurred term, drawn at the pixel
+    // with its edge-resolved shadow. So both methods blur the same Gaussians, and a switch between
+    // them changes how those are blurred, not which. The grids start at the largest power of two
+    // of pixels within the cell.
+    const double cell_mm = std::max(op.pixel_mm, atlas_texel_mm(st, footprint_irradiance_size(footprint_irradiance_texels(st, r_px, radius_mm))));
+    uint32_t min_scale = 1;
+    while (2.0 * min_scale * op.pixel_mm <= cell_mm * (1 + 1e-9)) min_scale *= 2;
     std::vector<bool> unblurred(profile.gaussians.size(), false);
     for (int g = 0; g < int(profile.gaussians.size()); ++g) {
-        unblurred[g] = std::sqrt(profile.gaussians[g].variance_mm2) < op.pixel_mm;
-        std::optional<PlannedLevel> next = chain_level(plan, op, profile, g, prev_var, op.pixel_mm, "pixel", "screen-blur" + tag);
+        unblurred[g] = std::sqrt(profile.gaussians[g].variance_mm2) < cell_mm;
+        std::optional<PlannedLevel> next = chain_level(plan, op, profile, g, prev_var, cell_mm,
+                                                       "cell (" + fmt(cell_mm / op.pixel_mm) + " pixels, texture space's texel at its plan size)",
+                                                       "screen-blur" + tag);
         if (!next) continue;
         PlannedLevel& lv = *next;
         const auto& term = profile.gaussians[g];
         const double sigma = std::sqrt(term.variance_mm2);
         const std::string gname = gaussian_name(profile, g);
         const int level = int(op.levels.size());
-        // Level 0 blurs the raw irradiance: its taps are one pixel apart at the object's distance,
-        // paired into bilinear fetches (the shader interpolates linearly between the two pixels
-        // either side of a tap, so a pair is exact there, Rakos 2010). Sparser taps would alias its
-        // sharp steps: each pixel would see its own sub-grid of an edge (a +-1 % ripple of period
-        // 2 px, measured with 2-pixel taps). Level k > 0 blurs an image already blurred by
-        // sigma_{k-1}, so taps m whole pixels apart, m h <= sigma_{k-1}, alias it by at most
-        // exp(-2 pi^2 sigma^2 / (m h)^2) < 3e-9; they are not paired (pairs m pixels apart would
-        // not be exact). Either way at most 2 kMaxHalfTaps taps a side (31 fetches).
-        const double reach_px = kScreenKernelHalfWidthSigmas * std::sqrt(lv.increment_mm2) / op.pixel_mm;
-        const double m_smooth = std::floor(std::sqrt(prev_var) / op.pixel_mm + 1e-9);
+        // The level's grid: scale s (a power of two, s x s frame pixels a pixel), at least the
+        // chain's cell's (min_scale: every blurred Gaussian is at least a grid pixel wide, and both
+        // methods look their levels up from grids about that fine), coarser while its pixel, s pixel_mm, keeps the composite's bilinear
+        // lookup within the level-error budget (level_texel_limit_mm, as texture space's level
+        // sizes), never finer than the previous level's, at most kMaxScreenScale.
+        // Variance the grid adds, along each axis in frame pixels^2 (grid_px2): a downsample
+        // averages s x s frame pixels (point samples one pixel apart: (s^2 - 1) / 12), and the
+        // composite's bilinear lookup adds t (1 - t) s^2 at phase t, s^2 / 6 on average over the
+        // pixels (none at s = 1: the lookup is the pixel itself). The level's images hold its
+        // variance less the lookup's mean, so the next level adds it back: going from scale s' to s
+        // the blur leaves out grid_px2(s) - grid_px2(s') pixel^2 (0.6 of the frame pixel's mm^2 at the
+        // bust's 45 degree edge would otherwise widen the edge by 7.5 %), taken only where that is at
+        // most half the level's increment; screen_blur.frag rescales it by each pixel's own mm per
+        // pixel (foreshortening).
+        const double h_max = level_texel_limit_mm(sigma, level_share(term.weights, total), options.level_error_budget);
+        auto grid_px2 = [](uint32_t scale) {
+            const double s2 = double(scale) * scale;
+            return (s2 - 1.0) / 12.0 + (scale > 1 ? s2 / 6.0 : 0.0);
+        };
+        const double px2 = op.pixel_mm * op.pixel_mm;
+        uint32_t scale = std::max(prev_scale, min_scale);
+        while (2 * scale <= kMaxScreenScale && 2.0 * scale * op.pixel_mm <= h_max &&
+               (grid_px2(2 * scale) - grid_px2(prev_scale)) * px2 <= 0.5 * lv.increment_mm2)
+            scale *= 2;
+        const double left_out_px2 = grid_px2(scale) - grid_px2(prev_scale);
+        const double kernel_mm2 = lv.increment_mm2 - left_out_px2 * px2;
+        const double grid_mm = scale * op.pixel_mm;
+        const uint32_t Ws = (W + scale - 1) / scale, Hs = (H + scale - 1) / scale;
+        const auto rect_s = screen_rect_at(rect, scale, W, H);
+        const double reach = kScreenKernelHalfWidthSigmas * sigma;
+        const ResourceDesc depth = image_of(screen_image_name(kScreenDepth, scale), ImageFormat::Rgba32f, Ws, Hs);
+        // The grid's mask (depth 0 where the object is, 1 elsewhere; written by the downsample):
+        // the blur passes' depth test keeps them to the object's own pixels of the grid.
+        const ResourceDesc mask = image_of(screen_image_name("screen-mask", scale), ImageFormat::Depth32f, Ws, Hs);
+        ResourceDesc source = level == 0 ? color_image(kScreenIrradiance, W, H)
+                                         : color_image(screen_level_name(level - 1, prev_scale), (W + prev_scale - 1) / prev_scale,
+                                                       (H + prev_scale - 1) / prev_scale);
+        if (scale > prev_scale) {
+            PlannedPass d{PassKind::ScreenDownsample, "screen-downsample" + tag + "[" + std::to_string(level) + "]"};
+            d.object = oi;
+            d.level = level;
+            d.width = Ws;
+            d.height = Hs;
+            d.rect = rect_s;
+            d.read_scale = prev_scale;
+            d.write_scale = scale;
+            d.depth_tolerance_mm = reach;
+            const uint32_t Wp = (W + prev_scale - 1) / prev_scale, Hp = (H + prev_scale - 1) / prev_scale;
+            d.reads = {sampled(source), sampled(image_of(screen_image_name(kScreenDepth, prev_scale), ImageFormat::Rgba32f, Wp, Hp))};
+            source = color_image(screen_image_name(kScreenSource, scale), Ws, Hs);
+            d.writes = {color_target(source), color_target(depth), depth_target(mask)};
+            const std::string budget = fmt(h_max) + " mm for a " + fmt(100 * options.level_error_budget) + " % lookup-error budget";
+            d.why = gname + ": its grid is " + std::to_string(scale) + "x" + std::to_string(scale) + " frame pixels (" + fmt(grid_mm) +
+                    (grid_mm <= h_max ? " mm <= " + budget : " mm: the chain's finest grid, its cell; the budget asks " + budget) +
+                    "): averages the object's nearest surface under each pixel (the grid adds " +
+                    fmt(left_out_px2 * px2) + " mm^2 with its lookup, left out of the blur)";
+            passes.push_back(d);
+        }
+        // Taps: level 0 blurs the raw irradiance, or its box average on a coarser grid: taps one
+        // pixel of the grid apart, paired into bilinear fetches (the shader interpolates linearly
+        // between the two pixels either side of a tap, so a pair is exact there, Rakos 2010). Sparser
+        // taps would alias its sharp steps: each pixel would see its own sub-grid of an edge (a +-1 %
+        // ripple of period 2 px, measured with 2-pixel taps). Level k > 0 blurs an image already
+        // blurred by sigma_{k-1}, so taps m whole pixels apart, m h <= sigma_{k-1}, alias it by at
+        // most exp(-2 pi^2 sigma^2 / (m h)^2) < 3e-9; they are not paired (pairs m pixels apart
+        // would not be exact). Either way at most 2 kMaxHalfTaps taps a side (31 fetches).
+        const double reach_px = kScreenKernelHalfWidthSigmas * std::sqrt(kernel_mm2) / grid_mm;
+        const double m_smooth = std::floor(std::sqrt(prev_var) / grid_mm + 1e-9);
         const bool paired = m_smooth < 2;
         const double m = paired ? std::max(1.0, std::ceil(reach_px / (2 * kMaxHalfTaps) - 1e-9))
                                 : std::max(m_smooth, std::ceil(reach_px / kMaxHalfTaps - 1e-9));
-        const double spacing = op.pixel_mm * m;
+        const double spacing = grid_mm * m;
         if (level == 0 && m > 1)
             op.notes.push_back(gname + ": taps " + fmt(m) + " pixels apart (the kernel is " + fmt(2 * reach_px) +
                                " pixels wide): the unblurred irradiance is sampled sparsely and may alias");
         const auto texel_taps =
-            make_blur_taps(lv.increment_mm2, spacing, paired ? 2 * kMaxHalfTaps : kMaxHalfTaps, kScreenKernelHalfWidthSigmas);
+            make_blur_taps(kernel_mm2, spacing, paired ? 2 * kMaxHalfTaps : kMaxHalfTaps, kScreenKernelHalfWidthSigmas);
         const auto taps = paired ? pair_for_bilinear(texel_taps) : texel_taps;
-        const double reach = kScreenKernelHalfWidthSigmas * sigma;
         for (PassKind kind : {PassKind::ScreenBlurX, PassKind::ScreenBlurY}) {
             const bool x = kind == PassKind::ScreenBlurX;
             PlannedPass b{kind, std::string(pass_kind_name(kind)) + tag + "[" + std::to_string(level) + "]"};
             b.object = oi;
             b.level = level;
-            b.width = options.width;
-            b.height = options.height;
-            b.rect = rect;
+            b.width = Ws;
+            b.height = Hs;
+            b.rect = rect_s;
+            b.read_scale = b.write_scale = scale;
             b.depth_tolerance_mm = reach;
-            const uint32_t W = options.width, H = options.height;
-            const ResourceDesc source = color_image(x ? (level == 0 ? std::string(kScreenIrradiance) : screen_level_name(level - 1))
-                                                      : std::string(kScreenTemp), W, H);
-            b.reads = {sampled(source), sampled(image_of(kScreenDepth, ImageFormat::Rgba32f, W, H))};
-            b.writes = {color_target(color_image(x ? std::string(kScreenTemp) : screen_level_name(level), W, H))};
+            // At a pixel of surface mm per frame pixel p the kernel's variance becomes
+            // dv - left_out_px2 p^2 = kernel_mm2 (lookup_scale - p^2 lookup_compensation).
+            b.lookup_scale = lv.increment_mm2 / kernel_mm2;
+            b.lookup_compensation = left_out_px2 / kernel_mm2;
+            const ResourceDesc temp = color_image(screen_image_name(kScreenTemp, scale), Ws, Hs);
+            b.reads = {sampled(x ? source : temp), sampled(depth)};
+            if (scale > 1) b.reads.push_back(depth_target(mask));
+            b.writes = {color_target(x ? temp : color_image(screen_level_name(level, scale), Ws, Hs))};
             b.taps = taps;
-            b.why = gname + ": adds " + fmt(lv.increment_mm2) + " mm^2, " + std::to_string(texel_taps.size()) + " taps " +
-                    fmt(spacing) + " mm apart" + (paired ? " in " + std::to_string(taps.size()) + " bilinear fetches" : std::string()) + ", over the object's " + std::to_string(rect[2]) + "x" +
-                    std::to_string(rect[3]) + " pixels; taps deeper or shallower than " + fmt(reach) +
-                    " mm (3 sigma) from the centre or of another object are left out";
+            b.why = gname + ": adds " + fmt(kernel_mm2) + " mm^2, " + std::to_string(texel_taps.size()) + " taps " +
+                    fmt(spacing) + " mm apart" + (paired ? " in " + std::to_string(taps.size()) + " bilinear fetches" : std::string()) +
+                    ", over the object's " + std::to_string(rect_s[2]) + "x" + std::to_string(rect_s[3]) + " pixels" +
+                    (scale > 1 ? " of the " + std::to_string(scale) + "x" + std::to_string(scale) + " grid" : std::string()) +
+                    "; taps deeper or shallower than " + fmt(reach) + " mm (3 sigma) from the centre or of another object are left out";
             lv.taps += int(taps.size());
             passes.push_back(b);
         }
+        lv.screen_scale = scale;
+        lv.width = Ws;
+        lv.height = Hs;
+        lv.depth_tolerance_mm = reach;
         op.levels.push_back(lv);
         prev_var = term.variance_mm2;
+        prev_scale = scale;
     }
     // The sub-pixel Gaussians as in texture space: drawn by the camera pass, each through its own
     // edge-resolved shadow, into the object's HDR pixels (the composite adds only the levels).
     plan_narrow_terms(profile, unblurred, map_texel_mm, options, op);
+    // The levels as the composite looks them up: each on its own grid, or, with two or more, their
+    // weighted sum made on the finest grid by an accumulate pass (there a grid pixel, 1/4 or less
+    // of a frame pixel, pays for the coarser levels' lookups once), so the composite looks up one
+    // image per frame pixel (the 5 % bust: composite 4.3 -> 2.6 ms, accumulate 0.3 ms).
+    auto level_reads = [&](PlannedPass& p, const std::vector<int>& levels) {
+        for (int l : levels)
+            p.reads.push_back(sampled(color_image(screen_level_name(l, op.levels[l].screen_scale), op.levels[l].width, op.levels[l].height)));
+        for (int l : levels)
+            p.reads.push_back(sampled(image_of(screen_image_name(kScreenDepth, op.levels[l].screen_scale), ImageFormat::Rgba32f,
+                                               op.levels[l].width, op.levels[l].height)));
+    };
+    std::vector<int> all_levels;
+    std::vector<ScreenLookup> level_lookups;
+    for (int l = 0; l < int(op.levels.size()); ++l) {
+        all_levels.push_back(l);
+        level_lookups.push_back({op.levels[l].screen_scale, op.levels[l].weight, op.levels[l].weight, op.levels[l].depth_tolerance_mm});
+    }
     PlannedPass c{PassKind::ScreenComposite, "screen-composite" + tag};
+    c.reads = {sampled(color_image(kScreenIrradiance, W, H)), sampled(color_image(kScreenExit, W, H)),
+               sampled(image_of(kScreenDepth, ImageFormat::Rgba32f, W, H))};
+    if (op.levels.size() >= 2) {
+        const PlannedLevel& finest = op.levels[0];
+        const uint32_t s0 = finest.screen_scale;
+        PlannedPass a{PassKind::ScreenAccumulate, "screen-accumulate" + tag};
+        a.object = oi;
+        a.width = finest.width;
+        a.height = finest.height;
+        a.rect = screen_rect_at(rect, s0, W, H);
+        a.read_scale = a.write_scale = s0;
+        a.reads = {sampled(image_of(screen_image_name(kScreenDepth, s0), ImageFormat::Rgba32f, finest.width, finest.height))};
+        level_reads(a, all_levels);
+        if (s0 > 1) a.reads.push_back(depth_target(image_of(screen_image_name("screen-mask", s0), ImageFormat::Depth32f, finest.width, finest.height)));
+        a.lookups = level_lookups;
+        const ResourceDesc sum = color_image(screen_image_name("screen-level-sum", s0), finest.width, finest.height);
+        a.writes = {color_target(sum)};
+        a.why = "sums the " + std::to_string(op.levels.size()) + " levels, each times its weight, on the finest grid (" +
+                std::to_string(s0) + "x" + std::to_string(s0) + " frame pixels), so the composite looks up one image";
+        passes.push_back(a);
+        c.reads.push_back(sampled(sum));
+        c.reads.push_back(a.reads[0]);
+        sss::Rgb weights{0, 0, 0};
+        for (const auto& lv : op.levels)
+            for (int ch = 0; ch < 3; ++ch) weights[ch] += lv.weight[ch];
+        c.lookups = {{s0, {1, 1, 1}, weights, finest.depth_tolerance_mm}};
+    } else {
+        level_reads(c, all_levels);
+        c.lookups = level_lookups;
+    }
     c.object = oi;
     c.width = options.width;
     c.height = options.height;
     c.rect = rect;
-    const uint32_t W = options.width, H = options.height;
-    c.reads = {sampled(color_image(kScreenIrradiance, W, H)), sampled(color_image(kScreenExit, W, H)),
-               sampled(image_of(kScreenDepth, ImageFormat::Rgba32f, W, H))};
-    for (int l = 0; l < int(op.levels.size()); ++l) c.reads.push_back(sampled(color_image(screen_level_name(l), W, H)));
+    // The camera's depth for the depth test that keeps the composite to covered pixels.
+    c.reads.push_back(depth_target(image_of(camera_depth_name(), ImageFormat::Depth32f, W, H)));
     c.writes = {color_target(color_image(hdr_name(), W, H))};  // loaded: the composite adds to it
     c.why = "adds the diffuse radiance of the " + std::to_string(op.levels.size()) +
             " blurred levels times the exit factor to the object's pixels" +
             (op.narrow.empty() ? " (and of the unblurred term, weight " + rgb_str(op.unblurred_weight) + ")"
-                               : " (the camera pass drew the unblurred term, weight " + rgb_str(op.unblurred_weight) + ")");
+                               : " (the camera pass drew the unblurred term, weight " + rgb_str(op.unblurred_weight) + ")") +
+            "; a level's grid is looked up bilinearly from its pixels of the same surface (same object, depth within the "
+            "level's reach): nothing crosses a silhouette";
     passes.push_back(c);
     op.notes.push_back("screen space: pixel " + fmt(op.pixel_mm) + " mm, " + std::to_string(op.levels.size()) +
                        " blurred levels over " + std::to_string(rect[2]) + "x" + std::to_string(rect[3]) +
@@ -440,7 +589,12 @@ std::string level_name(const Object& o, int level) { return "level[" + o.name + 
 std::string blur_temp_name(const Object& o, int level) { return "blur-temp[" + o.name + "][" + std::to_string(level) + "]"; }
 std::string exitance_name(const Object& o) { return "exitance[" + o.name + "]"; }
 std::string transmitted_name(const Object& o) { return "transmitted[" + o.name + "]"; }
-std::string screen_level_name(int level) { return "screen-level[" + std::to_string(level) + "]"; }
+std::string screen_image_name(const std::string& name, uint32_t scale) {
+    return scale > 1 ? name + "/" + std::to_string(scale) : name;
+}
+std::string screen_level_name(int level, uint32_t scale) {
+    return screen_image_name("screen-level[" + std::to_string(level) + "]", scale);
+}
 
 const char* method_name(Method m) {
     switch (m) {
@@ -481,6 +635,13 @@ std::array<uint32_t, 4> screen_rect(const Camera& cam, const SceneBounds& bounds
     const uint32_t ax = clampi(std::floor(x0) - 1, width), bx = clampi(std::ceil(x1) + 1, width);
     const uint32_t ay = clampi(std::floor(y0) - 1, height), by = clampi(std::ceil(y1) + 1, height);
     return {ax, ay, bx - ax, by - ay};
+}
+
+std::array<uint32_t, 4> screen_rect_at(const std::array<uint32_t, 4>& rect, uint32_t scale, uint32_t width, uint32_t height) {
+    const uint32_t x0 = rect[0] / scale, y0 = rect[1] / scale;
+    const uint32_t x1 = std::min((rect[0] + rect[2] + scale - 1) / scale, (width + scale - 1) / scale);
+    const uint32_t y1 = std::min((rect[1] + rect[3] + scale - 1) / scale, (height + scale - 1) / scale);
+    return {x0, y0, x1 > x0 ? x1 - x0 : 0, y1 > y0 ? y1 - y0 : 0};
 }
 
 std::array<uint32_t, 4> object_screen_rect(const Scene& scene, const SceneBounds& bounds, const Object& obj,
@@ -679,7 +840,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                           ".." + std::to_string(kMaxIrradianceSize) + ")";
         }
         const uint32_t N = op.irradiance_size;
-        op.texel_mm = std::sqrt(st.mm_per_uv_u * st.mm_per_uv_v) / N;
+        op.texel_mm = atlas_texel_mm(st, N);
         op.stretch_size = obj.is_static ? kStaticStretchSize : N;
         // The images of the object's chain (levels: level_image below).
         const ResourceDesc irradiance = color_image(irradiance_name(obj), N, N);
@@ -728,17 +889,9 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             std::optional<PlannedLevel> next = chain_level(plan, op, *profile, g, prev_var, op.texel_mm, "texel", "blur" + tag);
             if (!next) continue;
             PlannedLevel& lv = *next;
-            // Level resolution from an error budget. For a blurred sharp edge the lookup at the pixel
-            // errs by at most e(h / sigma) of the level's weight (lookup_edge_error): bilinear
-            // 0.242 h^2/(8 sigma^2). Keeping that below budget x (channel's total reflectance) gives
-            // h <= sigma sqrt(8 budget / (0.242 share)), share = max_c w_c / W_c. So a wide or light
-            // Gaussian runs at 1/2, 1/4, ... resolution, a heavy narrow one at full.
-            double share = 0;
-            for (int c = 0; c < 3; ++c)
-                if (op.total_reflectance[c] > 0) share = std::max(share, term.weights[c] / op.total_reflectance[c]);
-            share = std::max(share, 1e-12);
-            const double h_bilinear = sigma * std::min(kMaxTexelPerSigma, std::sqrt(8.0 * options.level_error_budget /
-                                                                                    (0.242 * share)));
+            // Level resolution from the error budget (level_texel_limit_mm).
+            const double share = level_share(term.weights, op.total_reflectance);
+            const double h_bilinear = level_texel_limit_mm(sigma, share, options.level_error_budget);
             // Sizes along u and along v, each from its own axis' typical texel h_a = s_a / size (s_a:
             // ObjectStats' median mm per uv along a), so the budget holds along both: the geometric
             // mean of the two, used before, let the coarser axis exceed it (the bust's widest level

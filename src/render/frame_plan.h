@@ -80,9 +80,12 @@ enum class PassKind {
     IrradianceAtlas,  // a full-atlas pass over the baked surface's texels (static meshes)
     BlurU, BlurV, Exitance, Final, Tonemap, FloorCopy,
     // Screen-space diffusion (issue 9): one 1-D pass of the Gaussian chain over the camera pass'
-    // diffuse irradiance along x or y, scissored to one object's pixels, and the composite that
-    // adds the object's diffuse radiance to the HDR image.
-    ScreenBlurX, ScreenBlurY, ScreenComposite
+    // diffuse irradiance along x or y, scissored to one object's pixels, the downsample that starts
+    // a level at a coarser pixel grid, and the composite that adds the object's diffuse radiance to
+    // the HDR image.
+    ScreenDownsample, ScreenBlurX, ScreenBlurY,
+    ScreenAccumulate,  // the weighted sum of an object's levels, on its finest grid
+    ScreenComposite
 };
 inline const char* pass_kind_name(PassKind kind) {
     switch (kind) {
@@ -99,8 +102,10 @@ inline const char* pass_kind_name(PassKind kind) {
         case PassKind::Final: return "final";
         case PassKind::Tonemap: return "tonemap";
         case PassKind::FloorCopy: return "floor-copy";
+        case PassKind::ScreenDownsample: return "screen-downsample";
         case PassKind::ScreenBlurX: return "screen-blur-x";
         case PassKind::ScreenBlurY: return "screen-blur-y";
+        case PassKind::ScreenAccumulate: return "screen-accumulate";
         case PassKind::ScreenComposite: return "screen-composite";
     }
     return "?";
@@ -144,6 +149,15 @@ struct ResourceDesc {
     bool kept = false;
 };
 
+// A screen-space level as the accumulate or composite pass looks it up (shaders/screen_common.glsl,
+// level_lookup): its grid, its weight, the weight of the pixel's own irradiance where none of its
+// grid's pixels around shows the same surface, and the depth difference that makes another surface.
+struct ScreenLookup {
+    uint32_t scale = 1;
+    sss::Rgb weight{0, 0, 0}, fallback_weight{0, 0, 0};
+    double depth_tolerance_mm = 0;
+};
+
 struct PlannedPass {
     PassKind kind;
     std::string name;               // unique in the frame, e.g. "blur-u[bust][2]"
@@ -173,10 +187,15 @@ struct PlannedPass {
     double lookup_compensation = 0;
     double lookup_scale = 1;
     // Screen-space passes: the pixels they touch (x, y, width, height; the object's projected
-    // bounds, so the cost follows the pixels it covers) and the depth difference beyond which a
-    // tap is not on the centre's surface (mm).
+    // bounds, so the cost follows the pixels it covers; in the pixels of the images it writes) and
+    // the depth difference beyond which a tap is not on the centre's surface (mm).
     std::array<uint32_t, 4> rect{0, 0, 0, 0};
     double depth_tolerance_mm = 0;
+    // Screen-space passes: frame pixels per pixel of the images they read (the level's grid: 1, 2,
+    // 4, ...) and, for a downsample, of the images they write.
+    uint32_t read_scale = 1, write_scale = 1;
+    // Screen accumulate and composite: the levels they look up, in the order of their reads.
+    std::vector<ScreenLookup> lookups;
 };
 
 struct LeftOut {
@@ -192,6 +211,8 @@ struct PlannedLevel {
     int taps = 0;                   // bilinear fetches per texel, both passes
     bool v_first = false;           // blur-v runs before blur-u (see make_frame_plan)
     bool bspline = false;           // the camera pass looks it up as a cubic B-spline (else bilinear)
+    uint32_t screen_scale = 1;      // screen space: frame pixels per pixel of the level's images
+    double depth_tolerance_mm = 0;  // screen space: the level's reach (3 sigma), for its taps and lookup
 };
 
 struct ObjectPlan {
@@ -302,6 +323,9 @@ double lookup_edge_error(double texel_per_sigma, bool bspline);
 double screen_radius_px(const Camera& cam, const RenderOptions& o, glm::vec3 center, float radius);
 double footprint_irradiance_texels(const ObjectStats& st, double r_px, double radius_mm);
 uint32_t footprint_irradiance_size(double texels);
+// The representative texel (mm: the geometric mean of the two axes' median mm per uv over size) of
+// an atlas of size^2 texels.
+double atlas_texel_mm(const ObjectStats& st, uint32_t size);
 
 FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& stats, const RenderOptions& options,
                           const PlanState& state);
@@ -322,11 +346,19 @@ std::string transmitted_name(const Object& o);
 // pre-scatter albedo (a = coverage), the per-pixel exit factor (post-scatter albedo times L/M),
 // depth and id (x: depth along the view axis in mm, y: object index + 1, 0 for anything else,
 // z, w: surface mm per pixel along x and y), the blur's intermediate and the chain's levels.
+// Levels on a coarser grid (scale s: s x s frame pixels a pixel) use images named "<name>/s"
+// (screen_image_name): depth, id and mm per pixel, and the level's source, both written by a
+// downsample pass over the object's rectangle; objects run their chains one after another.
 inline constexpr const char* kScreenIrradiance = "screen-irradiance";
 inline constexpr const char* kScreenExit = "screen-exit";
 inline constexpr const char* kScreenDepth = "screen-depth";
 inline constexpr const char* kScreenTemp = "screen-temp";
-std::string screen_level_name(int level);
+inline constexpr const char* kScreenSource = "screen-source";
+std::string screen_image_name(const std::string& name, uint32_t scale);
+std::string screen_level_name(int level, uint32_t scale = 1);
+// The pixels of a grid of scale x scale frame pixels (a width x height frame) that hold any of
+// rect's frame pixels.
+std::array<uint32_t, 4> screen_rect_at(const std::array<uint32_t, 4>& rect, uint32_t scale, uint32_t width, uint32_t height);
 // Pixels (x, y, width, height) that an object-space box [lo, hi] placed by `model` may cover in a
 // width x height frame of the camera (its 8 corners projected, a pixel more each side; the whole
 // frame if a corner is behind the eye).

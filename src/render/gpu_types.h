@@ -71,6 +71,10 @@ struct ScreenPush {
     glm::ivec2 direction;
     float object_id;
     float tolerance_mm;
+    glm::ivec4 bounds;  // x0, y0, x1, y1
+    float scale;
+    float lookup_scale;
+    float lookup_compensation;
 };
 
 }  // namespace render

@@ -32,8 +32,8 @@ constexpr double kTextureMsPerFetch = 13.5e-6, kScreenMsPerFetch = 5.6e-6;
 }  // namespace
 
 // Measured by tools/lod-table (build/bin/lod-table --size 320x180, lavapipe, one run, after
-// issue 8's edge-resolved shadows and the blur's normal-curvature terms; the three closest rows
-// again after level sizes per axis and cubic B-spline lookups, which only larger atlases change): the
+// screen space's grids and its cell at texture space's plan texel; the local-diffuse column is as
+// measured after level sizes per axis and cubic B-spline lookups, unchanged by this): the
 // default scene's bust (skin1, sigma_w 2.88 mm) with the camera moved along its line of sight, so
 // the pixel footprint is the variable; each cheaper method's frame against texture space's at the
 // plan's size, relative RMS of the diffuse radiance (sss-bench's measure, worst channel, silhouette
@@ -41,15 +41,15 @@ constexpr double kTextureMsPerFetch = 13.5e-6, kScreenMsPerFetch = 5.6e-6;
 // (LodSwitchDoesNotPopBeyondTheBudget). sss-bench's errors against the brute-force reference
 // (README "Method auto") do not predict it: both methods are 6-8 % from the reference, and the
 // excess sqrt(e_screen^2 - e_texture^2) was 1.5 % where the frames differ by 5.4 % (their errors
-// are not independent). Beyond ~2 pixels per sigma_w every Gaussian is sub-pixel and screen space
-// is local diffuse.
+// are not independent). Beyond ~2 pixels per sigma_w every Gaussian is narrower than a pixel and
+// screen space is local diffuse.
 const std::vector<LodSample>& lod_error_table() {
     static const std::vector<LodSample> table = {
-        {0.0262, 0.1200, 0.0236},  // factor 0.25: pixel 0.075 mm, 56575 pixels
-        {0.1063, 0.1233, 0.0632},  // factor 0.35: pixel 0.306 mm, 51350 pixels
-        {0.2410, 0.0989, 0.0548},  // factor 0.50: pixel 0.695 mm, 31883 pixels
-        {0.3822, 0.0672, 0.0527},  // factor 0.70: pixel 1.101 mm, 19687 pixels
-        {0.5769, 0.0650, 0.0484},  // factor 1.00: pixel 1.662 mm, 10028 pixels
+        {0.0262, 0.1200, 0.0306},  // factor 0.25: pixel 0.075 mm, 56575 pixels
+        {0.1063, 0.1233, 0.0587},  // factor 0.35: pixel 0.306 mm, 51350 pixels
+        {0.2410, 0.0989, 0.0525},  // factor 0.50: pixel 0.695 mm, 31883 pixels
+        {0.3822, 0.0672, 0.0327},  // factor 0.70: pixel 1.101 mm, 19687 pixels
+        {0.5769, 0.0650, 0.0307},  // factor 1.00: pixel 1.662 mm, 10028 pixels
         {0.8272, 0.0642, 0.0269},  // factor 1.40: pixel 2.383 mm, 4999 pixels
         {1.1961, 0.0646, 0.0264},  // factor 2.00: pixel 3.446 mm, 2378 pixels
         {1.6838, 0.0625, 0.0251},  // factor 2.80: pixel 4.852 mm, 1165 pixels
@@ -96,7 +96,13 @@ double pass_fetches(const PlannedPass& p) {
         case PassKind::FloorCopy: return 0.0;
         case PassKind::ScreenBlurX:
         case PassKind::ScreenBlurY: return double(p.rect[2]) * p.rect[3] * 2.0 * double(std::max<size_t>(p.taps.size(), 1));
-        case PassKind::ScreenComposite: return double(p.rect[2]) * p.rect[3] * double(p.reads.size());
+        case PassKind::ScreenDownsample: {  // colour and depth of each source pixel under an output pixel
+            const double ratio = double(p.write_scale) / std::max(p.read_scale, 1u);
+            return double(p.rect[2]) * p.rect[3] * 2.0 * ratio * ratio;
+        }
+        case PassKind::ScreenAccumulate:  // depth; per level: 2 gathers (depth, id) and 4 pixels
+        case PassKind::ScreenComposite:   // irradiance, exit, depth; per level: the same
+            return double(p.rect[2]) * p.rect[3] * (3.0 + 6.0 * double(p.lookups.size()));
         default: return double(p.width) * p.height * double(std::max<size_t>(p.taps.size(), 1));
     }
 }

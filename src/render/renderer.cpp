@@ -18,7 +18,9 @@
 #include "shaders/final.frag.h"
 #include "shaders/final_screen.frag.h"
 #include "shaders/screen_blur.frag.h"
+#include "shaders/screen_accumulate.frag.h"
 #include "shaders/screen_composite.frag.h"
+#include "shaders/screen_downsample.frag.h"
 #include "shaders/floor_copy.frag.h"
 #include "shaders/fullscreen.vert.h"
 #include "shaders/irradiance.frag.h"
@@ -247,6 +249,7 @@ Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
         {2, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER},
         {3, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER},
         {4, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, uint32_t(kMaxLevels)},
+        {5, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, uint32_t(kMaxLevels)},
     };
     p->screen_set = gpu::make_descriptor_set_layout(ctx, screen_bindings_desc);
     VkDescriptorSetLayout ss = p->screen_set;
@@ -914,8 +917,10 @@ void Renderer::PassRecording::run() {
         {PassKind::BlurV, &PassRecording::blur},
         {PassKind::Exitance, &PassRecording::exitance},
         {PassKind::Final, &PassRecording::camera},
+        {PassKind::ScreenDownsample, &PassRecording::screen},
         {PassKind::ScreenBlurX, &PassRecording::screen},
         {PassKind::ScreenBlurY, &PassRecording::screen},
+        {PassKind::ScreenAccumulate, &PassRecording::screen},
         {PassKind::ScreenComposite, &PassRecording::screen},
         {PassKind::Tonemap, &PassRecording::tonemap},
         {PassKind::FloorCopy, &PassRecording::floor_copy},
@@ -1086,40 +1091,74 @@ void Renderer::PassRecording::camera() {
     vkCmdEndRendering(cmd);
 }
 
-// Screen-space diffusion (issue 9), within the object's rectangle, loading what the target holds
-// (other objects' pixels are kept; the composite adds to the HDR image). Blur: one 1-D pass of the
-// object's chain, reads its source and the depth/id image; composite: reads the irradiance, the
-// exit factor, the depth/id image and the levels.
+// Screen-space diffusion (issue 9), within the object's rectangle on the pass' grid, loading what
+// the targets hold (other objects' pixels are kept; the composite adds to the HDR image).
+//   blur:       reads its source and the depth/id image of its grid (bindings 0, 1)
+//   downsample: reads the finer grid's source and depth/id (0, 1), writes the coarser grid's and its mask
+//   accumulate: reads the finest grid's depth/id (1), then the levels and their depth/id images (4, 5)
+//   composite:  reads the irradiance (0), the exit factor (3), the depth/id image (1), then the
+//               levels (or their sum) and their depth/id images (4, 5)
 void Renderer::PassRecording::screen() {
     const int oi = pass.object;
     if (tap_block >= kMaxTapBlocks) throw gpu::VulkanError("too many blur passes in one frame", VK_ERROR_TOO_MANY_OBJECTS);
-    const bool composite = pass.kind == PassKind::ScreenComposite;
+    const bool composite = pass.kind == PassKind::ScreenComposite, downsample = pass.kind == PassKind::ScreenDownsample;
+    const bool accumulate = pass.kind == PassKind::ScreenAccumulate;
     const ObjectPlan& op = plan.objects[oi];
+    const uint32_t W = plan.options.width, H = plan.options.height;
+    auto corners = [](const std::array<uint32_t, 4>& r) {
+        return glm::ivec4(int(r[0]), int(r[1]), int(r[0] + r[2]), int(r[1] + r[3]));
+    };
     TapBlock tb{};
-    if (composite) {  // the weights: [0] unblurred, [1 + k] level k
-        tb.taps[0] = op.narrow.empty() ? rgb4(op.unblurred_weight) : glm::vec4(0.0f);  // else drawn by the camera pass
-        for (int k = 0; k < int(op.levels.size()); ++k) tb.taps[1 + k] = rgb4(op.levels[k].weight);
-    } else {
+    const int levels = int(std::min(pass.lookups.size(), size_t(kMaxLevels)));
+    const size_t first_level_read = composite ? 3 : 1;
+    if (composite || accumulate) {  // see screen_common.glsl: weights and grid scales, rectangles, tolerances and fallbacks
+        if (composite) tb.taps[0] = op.narrow.empty() ? rgb4(op.unblurred_weight) : glm::vec4(0.0f);  // else drawn by the camera pass
+        for (int k = 0; k < levels; ++k) {
+            const ScreenLookup& l = pass.lookups[k];
+            tb.taps[1 + k] = rgb4(l.weight, float(l.scale));
+            tb.taps[1 + kMaxLevels + k] = glm::vec4(corners(screen_rect_at(op.screen_rect, l.scale, W, H)));
+            tb.taps[1 + 2 * kMaxLevels + k] = glm::vec4(float(l.depth_tolerance_mm), float(l.fallback_weight[0]),
+                                                        float(l.fallback_weight[1]), float(l.fallback_weight[2]));
+        }
+    } else if (!downsample) {
         for (size_t i = 0; i < pass.taps.size() && i < size_t(kMaxTaps); ++i)
             tb.taps[i] = glm::vec4(pass.taps[i].offset_mm, pass.taps[i].weight, 0, 0);
     }
     P.taps.write(&tb, sizeof(tb), VkDeviceSize(tap_block) * kTapBlockStride);
     VkDescriptorSet set = gpu::allocate_descriptor_set(r.ctx_, P.pool, P.screen_set);
-    gpu::write_image(r.ctx_, set, 0, 0, read(0).view(), P.nearest_clamp);
-    gpu::write_image(r.ctx_, set, 1, 0, read(composite ? 2 : 1).view(), P.nearest_clamp);
+    gpu::write_image(r.ctx_, set, 0, 0, accumulate ? P.black->view() : read(0).view(), P.nearest_clamp);
+    gpu::write_image(r.ctx_, set, 1, 0, read(composite ? 2 : accumulate ? 0 : 1).view(), P.nearest_clamp);
     gpu::write_uniform_buffer(r.ctx_, set, 2, P.taps.get(), sizeof(TapBlock), VkDeviceSize(tap_block) * kTapBlockStride);
     ++tap_block;
     gpu::write_image(r.ctx_, set, 3, 0, composite ? read(1).view() : P.black->view(), P.nearest_clamp);
-    const int levels = composite ? int(pass.reads.size()) - 3 : 0;
-    for (int k = 0; k < kMaxLevels; ++k)
-        gpu::write_image(r.ctx_, set, 4, k, k < levels ? read(3 + k).view() : P.black->view(), P.nearest_clamp);
-    const int count = composite ? levels : int(std::min(pass.taps.size(), size_t(kMaxTaps)));
+    for (int k = 0; k < kMaxLevels; ++k) {
+        const bool used = k < levels;
+        gpu::write_image(r.ctx_, set, 4, k, used ? read(first_level_read + k).view() : P.black->view(), P.nearest_clamp);
+        gpu::write_image(r.ctx_, set, 5, k, used ? read(first_level_read + levels + k).view() : P.black->view(), P.nearest_clamp);
+    }
+    bool depth_loaded = false;
+    const ResourceDesc* depth = depth_attachment(depth_loaded);
+    // Specialisation 0: the composite's level count, the downsample's ratio, the blur's tap count.
+    const int count = composite || accumulate ? levels
+                      : downsample            ? int(pass.write_scale / std::max(pass.read_scale, 1u))
+                                              : int(std::min(pass.taps.size(), size_t(kMaxTaps)));
     VkPipeline pipe = pipeline(std::string(pass_kind_name(pass.kind)) + std::to_string(count), [&] {
         gpu::GraphicsPipelineDesc d;
         d.vertex_spirv = spv(fullscreen_vert_spv);
-        d.fragment_spirv = composite ? spv(screen_composite_frag_spv) : spv(screen_blur_frag_spv);
+        d.fragment_spirv = composite    ? spv(screen_composite_frag_spv)
+                           : accumulate ? spv(screen_accumulate_frag_spv)
+                           : downsample ? spv(screen_downsample_frag_spv)
+                                        : spv(screen_blur_frag_spv);
         d.layout = P.screen_layout;
         d.additive_blend = composite;
+        // Depth masks: the composite runs only where the camera pass drew a surface, a blur on a
+        // coarser grid only where the downsample kept one of the object's pixels (its mask, which
+        // the downsample writes by gl_FragDepth): the triangle at depth 1 (the viewport's depth
+        // range below) passes GREATER where the mask is nearer, and llvmpipe skips the fragments
+        // that fail (a discard would not save their work there).
+        d.depth_test = depth != nullptr;
+        d.depth_write = downsample;
+        d.depth_compare = downsample ? VK_COMPARE_OP_ALWAYS : VK_COMPARE_OP_GREATER;
         d.specialization.set(0, count);
         return d;
     });
@@ -1127,7 +1166,18 @@ void Renderer::PassRecording::screen() {
     push.direction = pass.kind == PassKind::ScreenBlurY ? glm::ivec2(0, 1) : glm::ivec2(1, 0);
     push.object_id = float(oi + 1);
     push.tolerance_mm = float(pass.depth_tolerance_mm);
-    begin_rendering(cmd, {&written(0)}, nullptr, kTransparent, false, pass.rect, true);
+    push.bounds = corners(screen_rect_at(op.screen_rect, pass.read_scale, W, H));
+    push.scale = float(pass.read_scale);
+    push.lookup_scale = float(pass.lookup_scale);
+    push.lookup_compensation = float(pass.lookup_compensation);
+    std::vector<gpu::Image*> targets;
+    for (const ResourceDesc* c : color_targets()) targets.push_back(&r.image(c->name));
+    begin_rendering(cmd, targets, depth ? &r.image(depth->name) : nullptr, kTransparent, depth_loaded, pass.rect, true);
+    if (depth && depth_loaded) {
+        const VkExtent2D e = targets.front()->extent();
+        const VkViewport at_far{0, 0, float(e.width), float(e.height), 1, 1};
+        vkCmdSetViewport(cmd, 0, 1, &at_far);
+    }
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, P.screen_layout, 0, 1, &set, 0, nullptr);
     vkCmdPushConstants(cmd, P.screen_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push), &push);

@@ -299,12 +299,70 @@ TEST_F(GpuTest, ScreenSpaceLightDoesNotCrossADepthDiscontinuityNorReachTheBackgr
     EXPECT_TRUE(near.background_clean);
 }
 
-// Two slabs side by side at the same depth, each its own profile (the test profile and one 4x
+// A lit slab seen through a 0.5 x 0.5 mm hole (one pixel) in another slab 50 mm in front of it, both
+// of one object, lit uniformly from above without shadows (orthographic, 120 mm, 240^2): the far
+// slab's pixels in the hole must show its plateau, R_c / pi (Lambertian, no specular layer, E = 1:
+// uniform irradiance on a surface much wider than the profile). The hole is narrower than a pixel
+// of the coarser grids, whose pixels there show the near slab (the nearest surface of each block),
+// so the lookups there find no pixel of the far slab and fall back to the pixel's own irradiance,
+// which must carry the level's weight (one level alone in the composite, and the accumulated sum).
+TEST_F(GpuTest, ScreenSpaceSurfaceSeenThroughAHoleNarrowerThanTheGridKeepsItsPlateau) {
+    auto one = test_profile();
+    one.gaussians = {{16.0, {0.4, 0.3, 0.2}}};  // one level
+    for (const auto& profile : {one, test_profile()}) {
+        auto scene = slab_scene(profile, {1, 1}, 120.0f);
+        scene::Object& o = scene.objects[0];
+        lambertian(o);
+        scene.lights[0].cast_shadows = false;
+        scene::Mesh m;
+        auto add = [&](float w, float h, glm::vec3 at) {
+            const scene::Mesh part = scene::make_slab(w, h, 0, {1, 1}, 4);
+            const uint32_t base = uint32_t(m.vertices.size());
+            for (scene::Vertex v : part.vertices) {
+                v.position += at;
+                m.vertices.push_back(v);
+            }
+            for (uint32_t i : part.indices) m.indices.push_back(base + i);
+        };
+        add(100, 100, {0, 0, -50});          // the far slab
+        add(50, 100, {-25, 0, 0});           // the near slab around the hole 0 < x, y < 0.5: pixel (120, 119)
+        add(49.5f, 100, {25.25f, 0, 0});
+        add(0.5f, 49.5f, {0.25f, 25.25f, 0});
+        add(0.5f, 50, {0.25f, -25, 0});
+        m.bounds_min = {-50, -50, -50};
+        m.bounds_max = {50, 50, 0};
+        o.mesh = m;
+        render::Renderer r(context(), scene);
+        const auto plan = r.plan(screen_options(240, 240));
+        ASSERT_TRUE(plan.objects[0].screen_space());
+        uint32_t coarsest = 1;
+        for (const auto& lv : plan.objects[0].levels) coarsest = std::max(coarsest, lv.screen_scale);
+        EXPECT_GE(coarsest, 2u);  // a grid pixel wider than the hole: the fallback is exercised
+        r.render(plan);
+        const auto hdr = r.read_hdr();
+        ASSERT_TRUE(all_finite(hdr));
+        const auto R = profile.weight_sum();
+        for (int c = 0; c < 3; ++c) {
+            const double v = pixel(hdr, 120, 119)[c] / (R[c] / std::numbers::pi);
+            const double near = pixel(hdr, 100, 100)[c] / (R[c] / std::numbers::pi);  // the near slab, 10 mm away
+            std::printf("hole, %zu level(s), coarsest grid %u pixels, channel %d: far slab in the hole / plateau %.4f "
+                        "(near slab %.4f)\n", plan.objects[0].levels.size(), coarsest, c, v, near);
+            EXPECT_NEAR(v, 1.0, 0.01);
+            EXPECT_NEAR(near, 1.0, 0.01);
+        }
+    }
+}
+
+// Two slabs side by side at the same depth, each its own profile (the test profile and one 3x
 // narrower): an edge of the albedo along x crosses both; each column's response matches its own
-// profile's erf sum within 3 % and misses the other's by more.
+// profile's erf sum within 3 % and misses the other's by more. 512^2 (0.156 mm pixels): screen
+// space blurs the Gaussians at least as wide as its cell (texture space's texel at its plan size
+// for the footprint, here 0.28 mm, 1.8 pixels), here all six. One narrower than that is drawn at
+// the pixel, as a step at an albedo edge: at 256^2 a 4x narrower profile's 0.5 mm Gaussian (cell
+// 0.55 mm; half the green weight) errs by 7.3 % of the plateau (README, "Screen space").
 TEST_F(GpuTest, ScreenSpaceTwoProfilesSideBySideEachBlurredByItsOwn) {
     auto wide = test_profile(), narrow = test_profile();
-    for (auto& g : narrow.gaussians) g.variance_mm2 /= 16.0;
+    for (auto& g : narrow.gaussians) g.variance_mm2 /= 9.0;
     auto scene = slab_scene(wide, {1, 1}, 80.0f);
     scene::Object a = scene.objects[0];
     lambertian(a);
@@ -318,23 +376,25 @@ TEST_F(GpuTest, ScreenSpaceTwoProfilesSideBySideEachBlurredByItsOwn) {
     b.material.profile = narrow;
     scene.objects = {a, b};
     render::Renderer r(context(), scene);
-    const auto o = screen_options(256, 256);
+    const auto o = screen_options(512, 512);
     const auto plan = r.plan(o);
     ASSERT_TRUE(plan.objects[0].screen_space() && plan.objects[1].screen_space());
+    EXPECT_EQ(plan.objects[0].levels.size(), 3u);
+    EXPECT_EQ(plan.objects[1].levels.size(), 3u);  // sigma 1/3, 2/3 and 4/3 mm, all wider than the 0.28 mm cell
     r.render(plan);
     const auto hdr = r.read_hdr();
     ASSERT_TRUE(all_finite(hdr));
     const sss::DiffusionProfile* profiles[2] = {&wide, &narrow};
     for (int obj = 0; obj < 2; ++obj) {
-        const int x = obj == 0 ? 64 : 192;  // x = -20 and +20 mm, 20 mm from the objects' shared border
-        auto d_at = [](int y) { return 40 - (y + 0.5) / 256 * 80; };
+        const int x = obj == 0 ? 128 : 384;  // x = -20 and +20 mm, 20 mm from the objects' shared border
+        auto d_at = [](int y) { return 40 - (y + 0.5) / 512 * 80; };
         glm::dvec3 plateau(0);
         int n = 0;
-        for (int y = 0; y < 256; ++y)
+        for (int y = 0; y < 512; ++y)
             if (std::abs(d_at(y) - 30) <= 5) plateau += glm::dvec3(pixel(hdr, x, y)), ++n;
         plateau /= double(n);
         double own = 0, other = 0;
-        for (int y = 0; y < 256; ++y) {
+        for (int y = 0; y < 512; ++y) {
             const double d = d_at(y);
             if (std::abs(d) > 3 * sigma_max(wide)) continue;
             for (int c = 0; c < 3; ++c) {

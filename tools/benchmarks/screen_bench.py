@@ -1,0 +1,103 @@
+#!/usr/bin/env python3
+"""Screen-space against texture-space cost by coverage (issue 9; a benchmark, not a test).
+
+The default scene's bust moved along its line of sight (camera distance factors, default 1.9, 0.95
+and 0.48: about 5, 20 and 60 % of a 1280x720 frame), rendered with --method texture (the plan's
+atlas size) and --method screen, round-robin so each ratio compares neighbours in time. SSS cost:
+texture space's irradiance and blur passes, screen space's downsample, blur and composite passes
+(the camera pass, which both need, is left out). Coverage: the share of pixels of the --method
+off frame that differ from the background (needs python3-pil; else not printed).
+Target: screen / texture <= 0.3 at 5 % coverage.
+
+    tools/benchmarks/screen_bench.py [--frames N] [--rounds R] [--factors 1.9,0.95,0.48]
+                                     [--capture build/bin/skin-capture] [--json OUT]
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def run(capture, frames, *args):
+    cmd = [capture, "--size", "1280x720", "--bench", str(frames), "--json", *args]
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    return json.loads(out[out.index("{"):])
+
+
+def sss_ms(result):
+    prefixes = ("irradiance", "blur-", "screen-")
+    return sum(p["median_ms"] for p in result["passes"] if p["name"].startswith(prefixes))
+
+
+def bust_scene(directory, factor):
+    """The default scene with its camera at `factor` times its distance (profile path made absolute)."""
+    with open(os.path.join(ROOT, "assets", "scenes", "default.json")) as f:
+        scene = json.load(f)
+    cam = scene["camera"]
+    cam["position"] = [t + factor * (p - t) for p, t in zip(cam["position"], cam["target"])]
+    for obj in scene["objects"]:
+        obj["material"]["profile"] = os.path.normpath(
+            os.path.join(ROOT, "assets", "scenes", obj["material"]["profile"]))
+    path = os.path.join(directory, f"bust-{factor}.json")
+    with open(path, "w") as f:
+        json.dump(scene, f)
+    return path
+
+
+def coverage(capture, scene, directory):
+    try:
+        from PIL import Image
+    except ImportError:
+        return None
+    png = os.path.join(directory, "coverage.png")
+    subprocess.run([capture, "--size", "1280x720", "--method", "off", "--scene", scene, "--out", png],
+                   check=True, capture_output=True)
+    im = Image.open(png).convert("RGB")
+    background = im.getpixel((0, 0))
+    covered = sum(1 for p in im.getdata() if p != background)
+    return covered / (im.width * im.height)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--frames", type=int, default=8)
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--factors", default="1.9,0.95,0.48")
+    ap.add_argument("--capture", default=os.path.join(ROOT, "build", "bin", "skin-capture"))
+    ap.add_argument("--json", default=None)
+    a = ap.parse_args()
+    tmp = tempfile.mkdtemp(prefix="screen-bench-")
+    rows = []
+    for factor in (float(f) for f in a.factors.split(",")):
+        scene = bust_scene(tmp, factor)
+        texture, screen = [], []
+        for _ in range(a.rounds):
+            t = run(a.capture, a.frames, "--scene", scene, "--method", "texture", "--explain")
+            s = run(a.capture, a.frames, "--scene", scene, "--method", "screen")
+            texture.append(sss_ms(t))
+            screen.append(sss_ms(s))
+        ratios = [s / t for s, t in zip(screen, texture)]
+        size = t["plan"]["objects"][0].get("irradiance_size") if "plan" in t else None
+        rows.append({"factor": factor, "coverage": coverage(a.capture, scene, tmp), "irradiance_size": size,
+                     "texture_ms": texture, "screen_ms": screen, "ratios": ratios,
+                     "ratio_median": statistics.median(ratios)})
+        r = rows[-1]
+        cov = f"{100 * r['coverage']:.1f} %" if r["coverage"] is not None else "?"
+        print(f"factor {factor}: coverage {cov}, texture space ({size}^2) "
+              f"{', '.join(f'{v:.1f}' for v in texture)} ms, screen space {', '.join(f'{v:.1f}' for v in screen)} ms, "
+              f"screen / texture {', '.join(f'{v:.2f}' for v in ratios)} (median {r['ratio_median']:.2f})")
+    print(f"device: {t['device']}, 1280x720, {t['frames_timed']} frames timed per run, {a.rounds} rounds; "
+          "target: screen / texture <= 0.3 at 5 % coverage")
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump(rows, f, indent=2)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
