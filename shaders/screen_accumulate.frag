@@ -16,7 +16,7 @@ void main() {
     vec4 centre = texelFetch(depth_tex, t, 0);
     if (centre.y != pc.object_id) discard;
     vec2 x = (vec2(t) + 0.5) * pc.scale;  // the grid pixel's centre in frame pixels
-    vec4 own = level_lookup(0, x, centre.x);  // level 0 is on this grid: its own pixel
+    vec4 own = texelFetch(level_tex[0], t, 0);  // level 0 is on this grid
     vec3 finest = own.rgb / max(own.a, 1e-6);
     vec3 M = constants.v[1].rgb * finest;
     for (int k = 1; k < LEVEL_COUNT; ++k) {

@@ -241,6 +241,16 @@ void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBo
     uint32_t prev_scale = 1;  // the previous level's grid (frame pixels per pixel)
     const uint32_t W = options.width, H = options.height;
     const sss::Rgb total = profile.weight_sum();
+    // The images of the grid of scale s (s x s frame pixels a pixel): any named one, the depth/id
+    // image and the mask of the object's pixels every pass on that grid uses, and a level's.
+    auto grid_image = [&](const std::string& name, uint32_t s, ImageFormat format = ImageFormat::Rgba16f) {
+        return image_of(screen_image_name(name, s), format, (W + s - 1) / s, (H + s - 1) / s);
+    };
+    auto grid_depth = [&](uint32_t s) { return grid_image(kScreenDepth, s, ImageFormat::Rgba32f); };
+    auto grid_mask = [&](uint32_t s) { return grid_image(kScreenMask, s, ImageFormat::Depth32f); };
+    auto screen_level = [&](int level, uint32_t s) { return grid_image(screen_level_name(level), s); };
+    // A level's reach, the depth difference beyond which a pixel shows another surface: 3 sigma.
+    auto reach_mm = [](double variance_mm2) { return kScreenKernelHalfWidthSigmas * std::sqrt(variance_mm2); };
     // The chain's cell: a Gaussian narrower than the texel texture space would have at its plan size
     // for this footprint (footprint_irradiance_size; about 1 / kTexelsPerPixel pixels, within the
     // power of two's rounding), and at least a pixel, joins the unblurred term, drawn at the pixel
@@ -289,35 +299,36 @@ void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBo
         const double left_out_px2 = grid_px2(scale) - grid_px2(prev_scale);
         const double kernel_mm2 = lv.increment_mm2 - left_out_px2 * px2;
         const double grid_mm = scale * op.pixel_mm;
-        const uint32_t Ws = (W + scale - 1) / scale, Hs = (H + scale - 1) / scale;
         const auto rect_s = screen_rect_at(rect, scale, W, H);
-        const double reach = kScreenKernelHalfWidthSigmas * sigma;
-        const ResourceDesc depth = image_of(screen_image_name(kScreenDepth, scale), ImageFormat::Rgba32f, Ws, Hs);
+        const double reach = reach_mm(term.variance_mm2);
+        const ResourceDesc depth = grid_depth(scale);
+        const uint32_t Ws = depth.width, Hs = depth.height;
         // The grid's mask (depth 0 where the object is, 1 elsewhere; written by the downsample):
         // the blur passes' depth test keeps them to the object's own pixels of the grid.
-        const ResourceDesc mask = image_of(screen_image_name("screen-mask", scale), ImageFormat::Depth32f, Ws, Hs);
-        ResourceDesc source = level == 0 ? color_image(kScreenIrradiance, W, H)
-                                         : color_image(screen_level_name(level - 1, prev_scale), (W + prev_scale - 1) / prev_scale,
-                                                       (H + prev_scale - 1) / prev_scale);
-        if (scale > prev_scale) {
-            PlannedPass d{PassKind::ScreenDownsample, "screen-downsample" + tag + "[" + std::to_string(level) + "]"};
+        const ResourceDesc mask = grid_mask(scale);
+        ResourceDesc source = level == 0 ? color_image(kScreenIrradiance, W, H) : screen_level(level - 1, prev_scale);
+        // Downsamples to the level's grid, one halving a pass (shaders/screen_downsample.frag).
+        for (uint32_t from = prev_scale; from < scale; from *= 2) {
+            const uint32_t to = 2 * from;
+            PlannedPass d{PassKind::ScreenDownsample,
+                          "screen-downsample" + tag + "[" + std::to_string(level) + "]" + (to < scale ? "/" + std::to_string(to) : "")};
             d.object = oi;
             d.level = level;
-            d.width = Ws;
-            d.height = Hs;
-            d.rect = rect_s;
-            d.read_scale = prev_scale;
-            d.write_scale = scale;
+            d.rect = screen_rect_at(rect, to, W, H);
+            d.read_scale = from;
             d.depth_tolerance_mm = reach;
-            const uint32_t Wp = (W + prev_scale - 1) / prev_scale, Hp = (H + prev_scale - 1) / prev_scale;
-            d.reads = {sampled(source), sampled(image_of(screen_image_name(kScreenDepth, prev_scale), ImageFormat::Rgba32f, Wp, Hp))};
-            source = color_image(screen_image_name(kScreenSource, scale), Ws, Hs);
-            d.writes = {color_target(source), color_target(depth), depth_target(mask)};
+            d.reads = {sampled(source), sampled(grid_depth(from))};
+            source = grid_image(kScreenSource, to);
+            d.writes = {color_target(source), color_target(grid_depth(to)), depth_target(grid_mask(to))};
+            d.width = source.width;
+            d.height = source.height;
             const std::string budget = fmt(h_max) + " mm for a " + fmt(100 * options.level_error_budget) + " % lookup-error budget";
-            d.why = gname + ": its grid is " + std::to_string(scale) + "x" + std::to_string(scale) + " frame pixels (" + fmt(grid_mm) +
-                    (grid_mm <= h_max ? " mm <= " + budget : " mm: the chain's finest grid, its cell; the budget asks " + budget) +
-                    "): averages the object's nearest surface under each pixel (the grid adds " +
-                    fmt(left_out_px2 * px2) + " mm^2 with its lookup, left out of the blur)";
+            d.why = to < scale ? gname + ": halves the grid to " + std::to_string(to) + "x" + std::to_string(to) + " frame pixels, on the way to " +
+                                     std::to_string(scale) + "x" + std::to_string(scale)
+                               : gname + ": its grid is " + std::to_string(scale) + "x" + std::to_string(scale) + " frame pixels (" + fmt(grid_mm) +
+                                     (grid_mm <= h_max ? " mm <= " + budget : " mm: the chain's finest grid, its cell; the budget asks " + budget) +
+                                     "): averages the object's nearest surface under each pixel (the grid adds " +
+                                     fmt(left_out_px2 * px2) + " mm^2 with its lookup, left out of the blur)";
             passes.push_back(d);
         }
         // Taps: level 0 blurs the raw irradiance, or its box average on a coarser grid: taps one
@@ -348,16 +359,16 @@ void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBo
             b.width = Ws;
             b.height = Hs;
             b.rect = rect_s;
-            b.read_scale = b.write_scale = scale;
+            b.read_scale = scale;
             b.depth_tolerance_mm = reach;
             // At a pixel of surface mm per frame pixel p the kernel's variance becomes
             // dv - left_out_px2 p^2 = kernel_mm2 (lookup_scale - p^2 lookup_compensation).
             b.lookup_scale = lv.increment_mm2 / kernel_mm2;
             b.lookup_compensation = left_out_px2 / kernel_mm2;
-            const ResourceDesc temp = color_image(screen_image_name(kScreenTemp, scale), Ws, Hs);
+            const ResourceDesc temp = grid_image(kScreenTemp, scale);
             b.reads = {sampled(x ? source : temp), sampled(depth)};
             if (scale > 1) b.reads.push_back(depth_target(mask));
-            b.writes = {color_target(x ? temp : color_image(screen_level_name(level, scale), Ws, Hs))};
+            b.writes = {color_target(x ? temp : screen_level(level, scale))};
             b.taps = taps;
             b.why = gname + ": adds " + fmt(kernel_mm2) + " mm^2, " + std::to_string(texel_taps.size()) + " taps " +
                     fmt(spacing) + " mm apart" + (paired ? " in " + std::to_string(taps.size()) + " bilinear fetches" : std::string()) +
@@ -370,7 +381,6 @@ void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBo
         lv.screen_scale = scale;
         lv.width = Ws;
         lv.height = Hs;
-        lv.depth_tolerance_mm = reach;
         op.levels.push_back(lv);
         prev_var = term.variance_mm2;
         prev_scale = scale;
@@ -381,20 +391,14 @@ void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBo
     // The levels as the composite looks them up: each on its own grid, or, with two or more, their
     // weighted sum made on the finest grid by an accumulate pass (there a grid pixel, 1/4 or less
     // of a frame pixel, pays for the coarser levels' lookups once), so the composite looks up one
-    // image per frame pixel (the 5 % bust: composite 4.3 -> 2.6 ms, accumulate 0.3 ms).
-    auto level_reads = [&](PlannedPass& p, const std::vector<int>& levels) {
-        for (int l : levels)
-            p.reads.push_back(sampled(color_image(screen_level_name(l, op.levels[l].screen_scale), op.levels[l].width, op.levels[l].height)));
-        for (int l : levels)
-            p.reads.push_back(sampled(image_of(screen_image_name(kScreenDepth, op.levels[l].screen_scale), ImageFormat::Rgba32f,
-                                               op.levels[l].width, op.levels[l].height)));
-    };
-    std::vector<int> all_levels;
+    // image per frame pixel (the 5 % bust: composite 4.3 -> 3.3 ms, accumulate 0.9 ms).
+    // Reads: the levels, then their grids' depth/id images, as the lookups list them.
     std::vector<ScreenLookup> level_lookups;
-    for (int l = 0; l < int(op.levels.size()); ++l) {
-        all_levels.push_back(l);
-        level_lookups.push_back({op.levels[l].screen_scale, op.levels[l].weight, op.levels[l].weight, op.levels[l].depth_tolerance_mm});
-    }
+    auto level_reads = [&](PlannedPass& p) {
+        for (int l = 0; l < int(op.levels.size()); ++l) p.reads.push_back(sampled(screen_level(l, op.levels[l].screen_scale)));
+        for (const auto& lv : op.levels) p.reads.push_back(sampled(grid_depth(lv.screen_scale)));
+    };
+    for (const auto& lv : op.levels) level_lookups.push_back({lv.screen_scale, lv.weight, lv.weight, reach_mm(lv.variance_mm2)});
     PlannedPass c{PassKind::ScreenComposite, "screen-composite" + tag};
     c.reads = {sampled(color_image(kScreenIrradiance, W, H)), sampled(color_image(kScreenExit, W, H)),
                sampled(image_of(kScreenDepth, ImageFormat::Rgba32f, W, H))};
@@ -406,12 +410,12 @@ void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBo
         a.width = finest.width;
         a.height = finest.height;
         a.rect = screen_rect_at(rect, s0, W, H);
-        a.read_scale = a.write_scale = s0;
-        a.reads = {sampled(image_of(screen_image_name(kScreenDepth, s0), ImageFormat::Rgba32f, finest.width, finest.height))};
-        level_reads(a, all_levels);
-        if (s0 > 1) a.reads.push_back(depth_target(image_of(screen_image_name("screen-mask", s0), ImageFormat::Depth32f, finest.width, finest.height)));
+        a.read_scale = s0;
+        a.reads = {sampled(grid_depth(s0))};
+        level_reads(a);
+        if (s0 > 1) a.reads.push_back(depth_target(grid_mask(s0)));
         a.lookups = level_lookups;
-        const ResourceDesc sum = color_image(screen_image_name("screen-level-sum", s0), finest.width, finest.height);
+        const ResourceDesc sum = grid_image(kScreenLevelSum, s0);
         a.writes = {color_target(sum)};
         a.why = "sums the " + std::to_string(op.levels.size()) + " levels, each times its weight, on the finest grid (" +
                 std::to_string(s0) + "x" + std::to_string(s0) + " frame pixels), so the composite looks up one image";
@@ -421,9 +425,9 @@ void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBo
         sss::Rgb weights{0, 0, 0};
         for (const auto& lv : op.levels)
             for (int ch = 0; ch < 3; ++ch) weights[ch] += lv.weight[ch];
-        c.lookups = {{s0, {1, 1, 1}, weights, finest.depth_tolerance_mm}};
+        c.lookups = {{s0, {1, 1, 1}, weights, reach_mm(finest.variance_mm2)}};
     } else {
-        level_reads(c, all_levels);
+        level_reads(c);
         c.lookups = level_lookups;
     }
     c.object = oi;
@@ -592,9 +596,7 @@ std::string transmitted_name(const Object& o) { return "transmitted[" + o.name +
 std::string screen_image_name(const std::string& name, uint32_t scale) {
     return scale > 1 ? name + "/" + std::to_string(scale) : name;
 }
-std::string screen_level_name(int level, uint32_t scale) {
-    return screen_image_name("screen-level[" + std::to_string(level) + "]", scale);
-}
+std::string screen_level_name(int level) { return "screen-level[" + std::to_string(level) + "]"; }
 
 const char* method_name(Method m) {
     switch (m) {

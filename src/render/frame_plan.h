@@ -192,8 +192,8 @@ struct PlannedPass {
     std::array<uint32_t, 4> rect{0, 0, 0, 0};
     double depth_tolerance_mm = 0;
     // Screen-space passes: frame pixels per pixel of the images they read (the level's grid: 1, 2,
-    // 4, ...) and, for a downsample, of the images they write.
-    uint32_t read_scale = 1, write_scale = 1;
+    // 4, ...; a downsample writes a grid twice as coarse).
+    uint32_t read_scale = 1;
     // Screen accumulate and composite: the levels they look up, in the order of their reads.
     std::vector<ScreenLookup> lookups;
 };
@@ -212,7 +212,6 @@ struct PlannedLevel {
     bool v_first = false;           // blur-v runs before blur-u (see make_frame_plan)
     bool bspline = false;           // the camera pass looks it up as a cubic B-spline (else bilinear)
     uint32_t screen_scale = 1;      // screen space: frame pixels per pixel of the level's images
-    double depth_tolerance_mm = 0;  // screen space: the level's reach (3 sigma), for its taps and lookup
 };
 
 struct ObjectPlan {
@@ -354,8 +353,10 @@ inline constexpr const char* kScreenExit = "screen-exit";
 inline constexpr const char* kScreenDepth = "screen-depth";
 inline constexpr const char* kScreenTemp = "screen-temp";
 inline constexpr const char* kScreenSource = "screen-source";
+inline constexpr const char* kScreenMask = "screen-mask";            // depth 0 on the object's pixels of a grid
+inline constexpr const char* kScreenLevelSum = "screen-level-sum";  // the accumulate pass' weighted sum
 std::string screen_image_name(const std::string& name, uint32_t scale);
-std::string screen_level_name(int level, uint32_t scale = 1);
+std::string screen_level_name(int level);
 // The pixels of a grid of scale x scale frame pixels (a width x height frame) that hold any of
 // rect's frame pixels.
 std::array<uint32_t, 4> screen_rect_at(const std::array<uint32_t, 4>& rect, uint32_t scale, uint32_t width, uint32_t height);

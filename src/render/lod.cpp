@@ -45,10 +45,10 @@ constexpr double kTextureMsPerFetch = 13.5e-6, kScreenMsPerFetch = 5.6e-6;
 // screen space is local diffuse.
 const std::vector<LodSample>& lod_error_table() {
     static const std::vector<LodSample> table = {
-        {0.0262, 0.1200, 0.0306},  // factor 0.25: pixel 0.075 mm, 56575 pixels
+        {0.0262, 0.1200, 0.0283},  // factor 0.25: pixel 0.075 mm, 56575 pixels
         {0.1063, 0.1233, 0.0587},  // factor 0.35: pixel 0.306 mm, 51350 pixels
         {0.2410, 0.0989, 0.0525},  // factor 0.50: pixel 0.695 mm, 31883 pixels
-        {0.3822, 0.0672, 0.0327},  // factor 0.70: pixel 1.101 mm, 19687 pixels
+        {0.3822, 0.0672, 0.0314},  // factor 0.70: pixel 1.101 mm, 19687 pixels
         {0.5769, 0.0650, 0.0307},  // factor 1.00: pixel 1.662 mm, 10028 pixels
         {0.8272, 0.0642, 0.0269},  // factor 1.40: pixel 2.383 mm, 4999 pixels
         {1.1961, 0.0646, 0.0264},  // factor 2.00: pixel 3.446 mm, 2378 pixels
@@ -96,10 +96,8 @@ double pass_fetches(const PlannedPass& p) {
         case PassKind::FloorCopy: return 0.0;
         case PassKind::ScreenBlurX:
         case PassKind::ScreenBlurY: return double(p.rect[2]) * p.rect[3] * 2.0 * double(std::max<size_t>(p.taps.size(), 1));
-        case PassKind::ScreenDownsample: {  // colour and depth of each source pixel under an output pixel
-            const double ratio = double(p.write_scale) / std::max(p.read_scale, 1u);
-            return double(p.rect[2]) * p.rect[3] * 2.0 * ratio * ratio;
-        }
+        case PassKind::ScreenDownsample:  // 2 x 2 source pixels: 4 gathers, 4 colours
+            return double(p.rect[2]) * p.rect[3] * 8.0;
         case PassKind::ScreenAccumulate:  // depth; per level: 2 gathers (depth, id) and 4 pixels
         case PassKind::ScreenComposite:   // irradiance, exit, depth; per level: the same
             return double(p.rect[2]) * p.rect[3] * (3.0 + 6.0 * double(p.lookups.size()));

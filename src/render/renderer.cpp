@@ -761,12 +761,13 @@ struct Renderer::PassRecording {
             return d;
         });
     }
-    void begin(VkClearColorValue clear) {
+    // rect (x, y, width, height; zero: the whole target) and load_color as begin_rendering's.
+    void begin(VkClearColorValue clear, std::array<uint32_t, 4> rect = {0, 0, 0, 0}, bool load_color = false) {
         std::vector<gpu::Image*> colors;
         for (const ResourceDesc* c : color_targets()) colors.push_back(&r.image(c->name));
         bool loaded = false;
         const ResourceDesc* depth = depth_attachment(loaded);
-        begin_rendering(cmd, colors, depth ? &r.image(depth->name) : nullptr, clear, loaded);
+        begin_rendering(cmd, colors, depth ? &r.image(depth->name) : nullptr, clear, loaded, rect, load_color);
     }
     gpu::SpecializationConstants mesh_spec(int oi, bool texture_space, int level_count, bool exitance = false,
                                            bool transmission = false) const {
@@ -1138,10 +1139,8 @@ void Renderer::PassRecording::screen() {
     }
     bool depth_loaded = false;
     const ResourceDesc* depth = depth_attachment(depth_loaded);
-    // Specialisation 0: the composite's level count, the downsample's ratio, the blur's tap count.
-    const int count = composite || accumulate ? levels
-                      : downsample            ? int(pass.write_scale / std::max(pass.read_scale, 1u))
-                                              : int(std::min(pass.taps.size(), size_t(kMaxTaps)));
+    // Specialisation 0: the accumulate's and composite's level count, the blur's tap count.
+    const int count = composite || accumulate ? levels : downsample ? 0 : int(std::min(pass.taps.size(), size_t(kMaxTaps)));
     VkPipeline pipe = pipeline(std::string(pass_kind_name(pass.kind)) + std::to_string(count), [&] {
         gpu::GraphicsPipelineDesc d;
         d.vertex_spirv = spv(fullscreen_vert_spv);
@@ -1170,12 +1169,9 @@ void Renderer::PassRecording::screen() {
     push.scale = float(pass.read_scale);
     push.lookup_scale = float(pass.lookup_scale);
     push.lookup_compensation = float(pass.lookup_compensation);
-    std::vector<gpu::Image*> targets;
-    for (const ResourceDesc* c : color_targets()) targets.push_back(&r.image(c->name));
-    begin_rendering(cmd, targets, depth ? &r.image(depth->name) : nullptr, kTransparent, depth_loaded, pass.rect, true);
+    begin(kTransparent, pass.rect, true);
     if (depth && depth_loaded) {
-        const VkExtent2D e = targets.front()->extent();
-        const VkViewport at_far{0, 0, float(e.width), float(e.height), 1, 1};
+        const VkViewport at_far{0, 0, float(pass.width), float(pass.height), 1, 1};
         vkCmdSetViewport(cmd, 0, 1, &at_far);
     }
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);

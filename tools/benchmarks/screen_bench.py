@@ -20,18 +20,9 @@ import subprocess
 import sys
 import tempfile
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from render_bench import ROOT, pass_ms, run  # skin-capture --bench N --json at 1280x720, a pass group's ms
 
-
-def run(capture, frames, *args):
-    cmd = [capture, "--size", "1280x720", "--bench", str(frames), "--json", *args]
-    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
-    return json.loads(out[out.index("{"):])
-
-
-def sss_ms(result):
-    prefixes = ("irradiance", "blur-", "screen-")
-    return sum(p["median_ms"] for p in result["passes"] if p["name"].startswith(prefixes))
+SSS_PASSES = ("irradiance", "blur-", "screen-")  # texture space's irradiance and blur, screen space's passes
 
 
 def bust_scene(directory, factor):
@@ -79,8 +70,8 @@ def main():
         for _ in range(a.rounds):
             t = run(a.capture, a.frames, "--scene", scene, "--method", "texture", "--explain")
             s = run(a.capture, a.frames, "--scene", scene, "--method", "screen")
-            texture.append(sss_ms(t))
-            screen.append(sss_ms(s))
+            texture.append(pass_ms(t, SSS_PASSES))
+            screen.append(pass_ms(s, SSS_PASSES))
         ratios = [s / t for s, t in zip(screen, texture)]
         size = t["plan"]["objects"][0].get("irradiance_size") if "plan" in t else None
         rows.append({"factor": factor, "coverage": coverage(a.capture, scene, tmp), "irradiance_size": size,
