@@ -1243,8 +1243,10 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         fin.writes.insert(fin.writes.end(), {color_target(color_image(kScreenIrradiance, options.width, options.height)),
                                              color_target(color_image(kScreenExit, options.width, options.height)),
                                              color_target(image_of(kScreenDepth, ImageFormat::Rgba32f, options.width, options.height))});
+        for (const auto& op : plan.objects)
+            if (op.screen_space()) fin.clear_rects.push_back(op.screen_rect);
         fin.why += "; screen-space objects: specular only into HDR, their diffuse irradiance (times the pre-scatter "
-                   "albedo), exit factor, depth and id into separate images";
+                   "albedo), exit factor, depth and id into separate images, cleared within their rectangles only";
     }
     plan.passes.push_back(fin);
     plan.passes.insert(plan.passes.end(), screen_passes.begin(), screen_passes.end());

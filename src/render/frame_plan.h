@@ -196,6 +196,11 @@ struct PlannedPass {
     uint32_t read_scale = 1;
     // Screen accumulate and composite: the levels they look up, in the order of their reads.
     std::vector<ScreenLookup> lookups;
+    // Camera pass with screen-space objects: its colour targets after the first (what only the
+    // screen-space passes read, each within its object's rectangle) are cleared only within these
+    // rectangles (x, y, width, height) and left undefined elsewhere, so they cost the pixels the
+    // objects cover, not the frame (5 % bust: 10 ms of the camera pass' 50 at 1280x720).
+    std::vector<std::array<uint32_t, 4>> clear_rects;
 };
 
 struct LeftOut {

@@ -115,12 +115,13 @@ VkRenderingAttachmentInfo attachment(VkImageView view, VkImageLayout layout, VkC
 // Dynamic rendering into `colors` (cleared to clear_color) and an optional depth attachment,
 // cleared to 1 or, with load_depth, kept as it is and only tested against (the irradiance pass
 // over the baked surface's mask).
-// Colours after the first are cleared to 0. With a rect (x, y, width, height; width 0: the whole
-// image) only those pixels are touched, and load_color keeps what the colour images hold there
-// (the screen-space passes: cost follows the object's pixels, other objects' pixels are kept).
+// Colours after the first are cleared to 0, or, with clear_rects, only within those rectangles
+// (PlannedPass::clear_rects). With a rect (x, y, width, height; width 0: the whole image) only
+// those pixels are touched, and load_color keeps what the colour images hold there (the
+// screen-space passes: cost follows the object's pixels, other objects' pixels are kept).
 void begin_rendering(VkCommandBuffer cmd, const std::vector<gpu::Image*>& colors, gpu::Image* depth,
                      VkClearColorValue clear_color, bool load_depth = false, std::array<uint32_t, 4> rect = {0, 0, 0, 0},
-                     bool load_color = false) {
+                     bool load_color = false, const std::vector<std::array<uint32_t, 4>>& clear_rects = {}) {
     const VkExtent2D extent = colors.size() ? colors.front()->extent() : depth->extent();
     std::vector<VkRenderingAttachmentInfo> c;
     VkRenderingAttachmentInfo d{};
@@ -132,6 +133,7 @@ void begin_rendering(VkCommandBuffer cmd, const std::vector<gpu::Image*>& colors
         if (c.empty()) v.color = clear_color;
         c.push_back(attachment(color->view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, v));
         if (load_color) c.back().loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;
+        if (c.size() > 1 && !clear_rects.empty()) c.back().loadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
     }
     info.colorAttachmentCount = uint32_t(c.size());
     info.pColorAttachments = c.data();
@@ -146,6 +148,14 @@ void begin_rendering(VkCommandBuffer cmd, const std::vector<gpu::Image*>& colors
         info.pDepthAttachment = &d;
     }
     vkCmdBeginRendering(cmd, &info);
+    if (c.size() > 1 && !clear_rects.empty()) {
+        std::vector<VkClearAttachment> targets;
+        for (uint32_t i = 1; i < uint32_t(c.size()); ++i) targets.push_back({VK_IMAGE_ASPECT_COLOR_BIT, i, VkClearValue{}});
+        std::vector<VkClearRect> rects;
+        for (const auto& r : clear_rects)
+            if (r[2] && r[3]) rects.push_back({{{int32_t(r[0]), int32_t(r[1])}, {r[2], r[3]}}, 0, 1});
+        if (!rects.empty()) vkCmdClearAttachments(cmd, uint32_t(targets.size()), targets.data(), uint32_t(rects.size()), rects.data());
+    }
     VkViewport vp{0, 0, float(extent.width), float(extent.height), 0, 1};
     VkRect2D sc = info.renderArea;
     vkCmdSetViewport(cmd, 0, 1, &vp);
@@ -767,7 +777,7 @@ struct Renderer::PassRecording {
         for (const ResourceDesc* c : color_targets()) colors.push_back(&r.image(c->name));
         bool loaded = false;
         const ResourceDesc* depth = depth_attachment(loaded);
-        begin_rendering(cmd, colors, depth ? &r.image(depth->name) : nullptr, clear, loaded, rect, load_color);
+        begin_rendering(cmd, colors, depth ? &r.image(depth->name) : nullptr, clear, loaded, rect, load_color, pass.clear_rects);
     }
     gpu::SpecializationConstants mesh_spec(int oi, bool texture_space, int level_count, bool exitance = false,
                                            bool transmission = false) const {

@@ -1,7 +1,8 @@
 // Screen-space diffusion (issue 9) against closed forms: the plateau of a uniform slab, the edge
 // response of the Gaussian sum sum_k w_k Phi(d / sigma_k) / sum_k w_k along x, y and at 45 degrees
 // (orthographic), the edge width in mm on a slab seen at 45 degrees (perspective), no light across a
-// depth discontinuity or onto the background, and two profiles side by side each with its own.
+// depth discontinuity or onto the background, two profiles side by side each with its own, and no
+// trace of an earlier frame in the screen-space targets.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -351,6 +352,42 @@ TEST_F(GpuTest, ScreenSpaceSurfaceSeenThroughAHoleNarrowerThanTheGridKeepsItsPla
             EXPECT_NEAR(near, 1.0, 0.01);
         }
     }
+}
+
+// The camera pass clears screen space's targets (irradiance, exit factor, depth/id) only within
+// the screen-space objects' rectangles (PlannedPass::clear_rects). Pixels there that no object
+// covers must hold no trace of an earlier frame: a sphere (whose rectangle has background in its
+// corners) seen after the camera moved 8 mm must give the frame a fresh renderer gives. With the
+// targets left uncleared, the pixels the sphere covered a frame before keep its id and depth, the
+// downsample takes them for its surface and the blur spreads their light onto its silhouette.
+TEST_F(GpuTest, ScreenSpaceTargetsKeepNothingOfThePreviousFrame) {
+    auto scene = slab_scene(test_profile(), {1, 1}, 80.0f);
+    scene.objects[0].mesh = scene::make_sphere(30.0f, 48);
+    scene::Camera moved = scene.camera;
+    moved.position.x += 8.0f;
+    moved.target.x += 8.0f;
+    const auto o = screen_options(160, 160);
+    render::Renderer fresh(context(), scene);
+    const auto plan = fresh.plan(o);
+    ASSERT_TRUE(plan.objects[0].screen_space());
+    fresh.render(plan);
+    const auto expected = fresh.read_hdr();
+    render::Renderer reused(context(), scene);
+    reused.set_camera(moved);
+    reused.render(reused.plan(o));
+    reused.set_camera(scene.camera);
+    reused.render(reused.plan(o));
+    const auto actual = reused.read_hdr();
+    ASSERT_TRUE(all_finite(actual));
+    double peak = 0, diff = 0;
+    for (size_t i = 0; i < expected.rgba.size(); ++i) {
+        peak = std::max(peak, double(expected.rgba[i]));
+        diff = std::max(diff, std::abs(double(actual.rgba[i]) - double(expected.rgba[i])));
+    }
+    std::printf("after a frame with the camera 8 mm aside: max |difference| from a fresh renderer %.3g of the peak %.3g\n",
+                diff, peak);
+    EXPECT_GT(peak, 0.0);
+    EXPECT_LE(diff, 1e-6 * peak);
 }
 
 // Two slabs side by side at the same depth, each its own profile (the test profile and one 3x

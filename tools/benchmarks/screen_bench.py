@@ -2,11 +2,17 @@
 """Screen-space against texture-space cost by coverage (issue 9; a benchmark, not a test).
 
 The default scene's bust moved along its line of sight (camera distance factors, default 1.9, 0.95
-and 0.48: about 5, 20 and 60 % of a 1280x720 frame), rendered with --method texture (the plan's
-atlas size) and --method screen, round-robin so each ratio compares neighbours in time. SSS cost:
-texture space's irradiance and blur passes, screen space's downsample, blur and composite passes
-(the camera pass, which both need, is left out). Coverage: the share of pixels of the --method
-off frame that differ from the background (needs python3-pil; else not printed).
+and 0.48: about 5, 20 and 60 % of a 1280x720 frame), rendered with --method off, texture (the
+plan's atlas size) and screen, round-robin so each ratio compares neighbours in time. Two costs of
+SSS per method:
+  whole: the frame (GPU) less the same round's --method off frame: everything SSS adds, the
+         camera pass' share included (its unblurred Gaussians with their edge-resolved shadows,
+         which both methods draw there; texture space's level lookups; screen space's extra
+         targets);
+  passes: texture space's irradiance and blur passes, screen space's downsample, blur, accumulate
+         and composite passes (the camera pass left out).
+The target is judged on the whole cost. Coverage: the share of pixels of the --method off frame
+that differ from the background (needs python3-pil; else not printed).
 Target: screen / texture <= 0.3 at 5 % coverage.
 
     tools/benchmarks/screen_bench.py [--frames N] [--rounds R] [--factors 1.9,0.95,0.48]
@@ -66,24 +72,32 @@ def main():
     rows = []
     for factor in (float(f) for f in a.factors.split(",")):
         scene = bust_scene(tmp, factor)
-        texture, screen = [], []
+        cost = {"texture": {"whole": [], "passes": []}, "screen": {"whole": [], "passes": []}}
         for _ in range(a.rounds):
-            t = run(a.capture, a.frames, "--scene", scene, "--method", "texture", "--explain")
-            s = run(a.capture, a.frames, "--scene", scene, "--method", "screen")
-            texture.append(pass_ms(t, SSS_PASSES))
-            screen.append(pass_ms(s, SSS_PASSES))
-        ratios = [s / t for s, t in zip(screen, texture)]
-        size = t["plan"]["objects"][0].get("irradiance_size") if "plan" in t else None
-        rows.append({"factor": factor, "coverage": coverage(a.capture, scene, tmp), "irradiance_size": size,
-                     "texture_ms": texture, "screen_ms": screen, "ratios": ratios,
-                     "ratio_median": statistics.median(ratios)})
-        r = rows[-1]
-        cov = f"{100 * r['coverage']:.1f} %" if r["coverage"] is not None else "?"
-        print(f"factor {factor}: coverage {cov}, texture space ({size}^2) "
-              f"{', '.join(f'{v:.1f}' for v in texture)} ms, screen space {', '.join(f'{v:.1f}' for v in screen)} ms, "
-              f"screen / texture {', '.join(f'{v:.2f}' for v in ratios)} (median {r['ratio_median']:.2f})")
+            off = run(a.capture, a.frames, "--scene", scene, "--method", "off")
+            for method in ("texture", "screen"):
+                r = run(a.capture, a.frames, "--scene", scene, "--method", method, "--explain")
+                cost[method]["whole"].append(r["frame_ms"] - off["frame_ms"])
+                cost[method]["passes"].append(pass_ms(r, SSS_PASSES))
+                if method == "texture":
+                    t = r
+        row = {"factor": factor, "coverage": coverage(a.capture, scene, tmp),
+               "irradiance_size": t["plan"]["objects"][0].get("irradiance_size") if "plan" in t else None}
+        for kind in ("whole", "passes"):
+            texture, screen = cost["texture"][kind], cost["screen"][kind]
+            ratios = [s / t for s, t in zip(screen, texture)]
+            row[kind] = {"texture_ms": texture, "screen_ms": screen, "ratios": ratios,
+                         "ratio_median": statistics.median(ratios)}
+        rows.append(row)
+        cov = f"{100 * row['coverage']:.1f} %" if row["coverage"] is not None else "?"
+        print(f"factor {factor}: coverage {cov}, texture space at {row['irradiance_size']}^2")
+        for kind in ("whole", "passes"):
+            r = row[kind]
+            print(f"  {kind:6s}: texture {', '.join(f'{v:.1f}' for v in r['texture_ms'])} ms, "
+                  f"screen {', '.join(f'{v:.1f}' for v in r['screen_ms'])} ms, "
+                  f"screen / texture {', '.join(f'{v:.2f}' for v in r['ratios'])} (median {r['ratio_median']:.2f})")
     print(f"device: {t['device']}, 1280x720, {t['frames_timed']} frames timed per run, {a.rounds} rounds; "
-          "target: screen / texture <= 0.3 at 5 % coverage")
+          "target: screen / texture <= 0.3 at 5 % coverage (whole cost)")
     if a.json:
         with open(a.json, "w") as f:
             json.dump(rows, f, indent=2)
