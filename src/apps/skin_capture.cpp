@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"texture", "off", "screen", "auto"}))
         ->capture_default_str();
     app.add_option("--error-budget", error_budget, "method auto: largest predicted error per object (fraction, e.g. 0.02)")
-        ->check(cli::PositiveFinite)
+        ->check(cli::Fraction)
         ->capture_default_str();
     app.add_option("--irradiance-size", irradiance_size, "pin the irradiance texture size (power of two; 0 = auto)")
         ->check(cli::NonNegativeInteger);

@@ -82,6 +82,15 @@ inline CLI::Validator finite_number_check(bool zero_allowed, const char* name) {
 }
 inline const CLI::Validator PositiveFinite = finite_number_check(false, "POSITIVE");
 inline const CLI::Validator NonNegativeFinite = finite_number_check(true, "NON-NEGATIVE");
+// Fractions such as error budgets (0.02 = 2 %): in (0, 1], so "2" meant as 2 % is refused instead
+// of read as 200 % (with --method auto that silently drew every object with local diffuse light).
+inline const CLI::Validator Fraction(
+    [](std::string& s) -> std::string {
+        if (auto e = PositiveFinite(s); !e.empty()) return e;
+        if (std::stod(s) <= 1) return std::string();
+        return "must be a fraction of at most 1 (0.02 = 2 %), got '" + s + "'";
+    },
+    "FRACTION");
 
 // Unsigned options: digits only (no sign), so "-1" is not read as 2^N - 1.
 inline const CLI::Validator NonNegativeInteger(

@@ -144,6 +144,7 @@ TEST_F(CaptureBadInput, ArgumentErrorsAreOneLineExitOne) {
     expect_error("--method foo", "--method");
     expect_error("--method auto --error-budget 0", "--error-budget");
     expect_error("--method auto --error-budget nan", "--error-budget");
+    expect_error("--method auto --error-budget 2", "fraction");  // 2 % is 0.02
     expect_error("--scene", "--scene");  // missing value
     expect_error("--bench -1", "--bench");
     expect_error("--bench abc", "--bench");
