@@ -493,7 +493,22 @@ void Viewer::update_view_image() {
         view_image_.reset();
         return;
     }
-    const scene::ImageRgba32f img = renderer_->read_resource(view_);
+    scene::ImageRgba32f img = renderer_->read_resource(view_);
+    // Screen space's images hold this frame's values only within the screen-space objects'
+    // rectangles (on the image's grid); elsewhere whatever an earlier frame left: shown black.
+    if (view_.rfind("screen-", 0) == 0) {
+        const uint32_t W = flight_plan_.options.width, H = flight_plan_.options.height;
+        const uint32_t scale = std::max(1u, (W + uint32_t(img.width) - 1) / uint32_t(img.width));
+        std::vector<bool> fresh(size_t(img.width) * img.height, false);
+        for (const auto& op : flight_plan_.objects) {
+            if (!op.screen_space()) continue;
+            const auto r = render::screen_rect_at(op.screen_rect, scale, W, H);
+            for (uint32_t y = r[1]; y < std::min(r[1] + r[3], uint32_t(img.height)); ++y)
+                for (uint32_t x = r[0]; x < std::min(r[0] + r[2], uint32_t(img.width)); ++x) fresh[size_t(y) * img.width + x] = true;
+        }
+        for (size_t p = 0; p < fresh.size(); ++p)
+            if (!fresh[p]) std::fill_n(&img.rgba[4 * p], 4, 0.0f);
+    }
     std::vector<float> peaks;
     peaks.reserve(img.rgba.size() / 4);
     for (size_t p = 0; p < img.rgba.size() / 4; ++p) {

@@ -143,16 +143,19 @@ TEST(Viewer, UiIsDrawnOverTheFrame) {
     EXPECT_LT(differs(400, 640), 0.001) << "the right part of the window should be the renderer's frame";
 }
 
-// An intermediate pass shown through the view selector (read back, normalised, letterboxed).
+// An intermediate pass shown through the view selector (read back, normalised, letterboxed): texture
+// space's irradiance, and screen space's depth/id image (masked outside the object's rectangle).
 TEST(Viewer, IntermediateViewDraws) {
     REQUIRE_XVFB();
-    const fs::path window = out_dir() / "view-irradiance.png";
-    fs::remove(window);
-    const auto v = run_xvfb(kView + " --validation --size 320x240 --frames 3 --no-vsync"
-                                                          " --view 'irradiance[bust]' --ui-screenshot " + quoted(window));
-    ASSERT_EQ(v.exit_code, 0) << v.output;
-    EXPECT_FALSE(mentions_validation(v.output)) << v.output;
-    EXPECT_TRUE(fs::exists(window));
+    for (const char* args : {" --view 'irradiance[bust]'", " --method screen --view screen-depth"}) {
+        const fs::path window = out_dir() / "view-intermediate.png";
+        fs::remove(window);
+        const auto v = run_xvfb(kView + " --validation --size 320x240 --frames 3 --no-vsync" + args + " --ui-screenshot " +
+                                quoted(window));
+        ASSERT_EQ(v.exit_code, 0) << args << ": " << v.output;
+        EXPECT_FALSE(mentions_validation(v.output)) << v.output;
+        EXPECT_TRUE(fs::exists(window)) << args;
+    }
 }
 
 // Acceptance: no display (no DISPLAY, no Xvfb): a one-line error and a non-zero exit.
