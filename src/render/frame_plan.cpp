@@ -69,6 +69,16 @@ ResourceDesc used_as(ResourceDesc r, Access access) {
 ResourceDesc sampled(const ResourceDesc& r) { return used_as(r, Access::Sampled); }
 ResourceDesc color_target(const ResourceDesc& r) { return used_as(r, Access::ColorAttachment); }
 ResourceDesc depth_target(const ResourceDesc& r) { return used_as(r, Access::DepthAttachment); }  // written, or read by the depth test
+// Screen space's images on the grid of scale s (s x s frame pixels a pixel) of a width x height
+// frame: any named one, and the depth/id image every pass on that grid reads. At s = 1 they are
+// the camera pass' targets (kScreenIrradiance, kScreenExit, kScreenDepth).
+ResourceDesc screen_grid_image(const std::string& name, uint32_t s, uint32_t width, uint32_t height,
+                               ImageFormat format = ImageFormat::Rgba16f) {
+    return image_of(screen_image_name(name, s), format, (width + s - 1) / s, (height + s - 1) / s);
+}
+ResourceDesc screen_depth_image(uint32_t s, uint32_t width, uint32_t height) {
+    return screen_grid_image(kScreenDepth, s, width, height, ImageFormat::Rgba32f);
+}
 }  // namespace
 
 // Screen radius in pixels of a world-space sphere seen by the camera.
@@ -241,12 +251,12 @@ void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBo
     uint32_t prev_scale = 1;  // the previous level's grid (frame pixels per pixel)
     const uint32_t W = options.width, H = options.height;
     const sss::Rgb total = profile.weight_sum();
-    // The images of the grid of scale s (s x s frame pixels a pixel): any named one, the depth/id
-    // image and the mask of the object's pixels every pass on that grid uses, and a level's.
+    // The images of the grid of scale s: any named one, the depth/id image and the mask of the
+    // object's pixels every pass on that grid uses, and a level's.
     auto grid_image = [&](const std::string& name, uint32_t s, ImageFormat format = ImageFormat::Rgba16f) {
-        return image_of(screen_image_name(name, s), format, (W + s - 1) / s, (H + s - 1) / s);
+        return screen_grid_image(name, s, W, H, format);
     };
-    auto grid_depth = [&](uint32_t s) { return grid_image(kScreenDepth, s, ImageFormat::Rgba32f); };
+    auto grid_depth = [&](uint32_t s) { return screen_depth_image(s, W, H); };
     auto grid_mask = [&](uint32_t s) { return grid_image(kScreenMask, s, ImageFormat::Depth32f); };
     auto screen_level = [&](int level, uint32_t s) { return grid_image(screen_level_name(level), s); };
     // A level's reach, the depth difference beyond which a pixel shows another surface: 3 sigma.
@@ -306,7 +316,7 @@ void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBo
         // The grid's mask (depth 0 where the object is, 1 elsewhere; written by the downsample):
         // the blur passes' depth test keeps them to the object's own pixels of the grid.
         const ResourceDesc mask = grid_mask(scale);
-        ResourceDesc source = level == 0 ? color_image(kScreenIrradiance, W, H) : screen_level(level - 1, prev_scale);
+        ResourceDesc source = level == 0 ? grid_image(kScreenIrradiance, 1) : screen_level(level - 1, prev_scale);
         // Downsamples to the level's grid, one halving a pass (shaders/screen_downsample.frag).
         for (uint32_t from = prev_scale; from < scale; from *= 2) {
             const uint32_t to = 2 * from;
@@ -400,8 +410,7 @@ void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBo
     };
     for (const auto& lv : op.levels) level_lookups.push_back({lv.screen_scale, lv.weight, lv.weight, reach_mm(lv.variance_mm2)});
     PlannedPass c{PassKind::ScreenComposite, "screen-composite" + tag};
-    c.reads = {sampled(color_image(kScreenIrradiance, W, H)), sampled(color_image(kScreenExit, W, H)),
-               sampled(image_of(kScreenDepth, ImageFormat::Rgba32f, W, H))};
+    c.reads = {sampled(grid_image(kScreenIrradiance, 1)), sampled(grid_image(kScreenExit, 1)), sampled(grid_depth(1))};
     if (op.levels.size() >= 2) {
         const PlannedLevel& finest = op.levels[0];
         const uint32_t s0 = finest.screen_scale;
@@ -1240,9 +1249,10 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
     fin.why = options.specular ? "diffuse + specular into linear HDR" : "diffuse only (specular layer off)";
     const bool any_screen = std::any_of(plan.objects.begin(), plan.objects.end(), [](const ObjectPlan& op) { return op.screen_space(); });
     if (any_screen) {
-        fin.writes.insert(fin.writes.end(), {color_target(color_image(kScreenIrradiance, options.width, options.height)),
-                                             color_target(color_image(kScreenExit, options.width, options.height)),
-                                             color_target(image_of(kScreenDepth, ImageFormat::Rgba32f, options.width, options.height))});
+        const uint32_t W = options.width, H = options.height;
+        fin.writes.insert(fin.writes.end(), {color_target(screen_grid_image(kScreenIrradiance, 1, W, H)),
+                                             color_target(screen_grid_image(kScreenExit, 1, W, H)),
+                                             color_target(screen_depth_image(1, W, H))});
         for (const auto& op : plan.objects)
             if (op.screen_space()) fin.clear_rects.push_back(op.screen_rect);
         fin.why += "; screen-space objects: specular only into HDR, their diffuse irradiance (times the pre-scatter "

@@ -132,8 +132,8 @@ void begin_rendering(VkCommandBuffer cmd, const std::vector<gpu::Image*>& colors
         VkClearValue v{};
         if (c.empty()) v.color = clear_color;
         c.push_back(attachment(color->view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, v));
-        if (load_color) c.back().loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;
         if (c.size() > 1 && !clear_rects.empty()) c.back().loadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+        if (load_color) c.back().loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;
     }
     info.colorAttachmentCount = uint32_t(c.size());
     info.pColorAttachments = c.data();
@@ -148,7 +148,7 @@ void begin_rendering(VkCommandBuffer cmd, const std::vector<gpu::Image*>& colors
         info.pDepthAttachment = &d;
     }
     vkCmdBeginRendering(cmd, &info);
-    if (c.size() > 1 && !clear_rects.empty()) {
+    if (c.size() > 1 && !clear_rects.empty() && !load_color) {
         std::vector<VkClearAttachment> targets;
         for (uint32_t i = 1; i < uint32_t(c.size()); ++i) targets.push_back({VK_IMAGE_ASPECT_COLOR_BIT, i, VkClearValue{}});
         std::vector<VkClearRect> rects;

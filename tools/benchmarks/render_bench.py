@@ -40,6 +40,13 @@ def pass_ms(result, prefix):
     return sum(p["median_ms"] for p in result["passes"] if p["name"].startswith(prefix))
 
 
+def write_json(path, data):
+    """--json OUT: the measurements as JSON (nothing without a path)."""
+    if path:
+        with open(path, "w") as f:
+            json.dump(data, f, indent=2)
+
+
 def sphere_scene(directory, segments):
     """assets/scenes/sphere.json with `segments`, written to `directory` (profile path made absolute)."""
     with open(os.path.join(ROOT, "assets", "scenes", "sphere.json")) as f:
@@ -156,9 +163,7 @@ def main():
                 print(f"  round: {label:10s} {ms} ms, 262k/8k {r[f'sweep_ratio_{label}']:.2f}")
         print(f"median irradiance 262k/8k: baked {result['sweep_ratio_baked']:.2f} (target <= 1.5), "
               f"rasterised {result['sweep_ratio_rasterised']:.2f}")
-    if a.json:
-        with open(a.json, "w") as f:
-            json.dump(result, f, indent=2)
+    write_json(a.json, result)
     return 0
 
 

@@ -26,7 +26,7 @@ import subprocess
 import sys
 import tempfile
 
-from render_bench import ROOT, pass_ms, run  # skin-capture --bench N --json at 1280x720, a pass group's ms
+from render_bench import ROOT, pass_ms, run, write_json  # skin-capture --bench N --json at 1280x720, a pass group's ms
 
 SSS_PASSES = ("irradiance", "blur-", "screen-")  # texture space's irradiance and blur, screen space's passes
 
@@ -98,9 +98,7 @@ def main():
                   f"screen / texture {', '.join(f'{v:.2f}' for v in r['ratios'])} (median {r['ratio_median']:.2f})")
     print(f"device: {t['device']}, 1280x720, {t['frames_timed']} frames timed per run, {a.rounds} rounds; "
           "target: screen / texture <= 0.3 at 5 % coverage (whole cost)")
-    if a.json:
-        with open(a.json, "w") as f:
-            json.dump(rows, f, indent=2)
+    write_json(a.json, rows)
     return 0
 
 
