@@ -31,6 +31,7 @@ layout(constant_id = 13) const int TRANSMISSION = 0;     // 1: add transmitted_t
 layout(constant_id = 15) const int NARROW_COUNT = 0;
 layout(constant_id = 16) const int NARROW_STEPS = 5;   // bisection steps of narrow_visibility's edge search
 layout(constant_id = 17) const int LEVEL_BSPLINE = 0;  // bit k: level k is looked up as a cubic B-spline (frame plan)
+layout(constant_id = 18) const int NARROW_RAMP_FROM = 0;  // the first unblurred Gaussian drawn with the terminator ramp (frame plan)
 #define MAX_NARROW 4   // kMaxNarrow in src/render/gpu_types.h
 
 struct LightData {
@@ -381,7 +382,36 @@ void prepare_shadows(vec3 P, vec3 Ngeom, vec3 fx, vec3 fy) {
     if (LIGHT_COUNT > 2) prepare_light(2, P, Ngeom, fx, fy);
     if (LIGHT_COUNT > 3) prepare_light(3, P, Ngeom, fx, fy);
 }
-#define PREPARE_SHADOWS(P, Ngeom) prepare_shadows(P, Ngeom, dFdx(P), dFdy(P))
+// |grad (Ngeom . L_i)| along the surface (1/mm) at the pixel, per light: how fast the light's
+// cosine falls towards its terminator, for the unblurred Gaussians (narrow_exitance). From the
+// screen derivatives of P and of the interpolated normal: with a = dP/dx, b = dP/dy, the metric
+// G = [a.a a.b; a.b b.b] and the cosine's derivatives c_x, c_y, |grad c|^2 = c^T G^-1 c.
+float light_cosine_gradient[MAX_LIGHTS];
+void prepare_terminators(vec3 P, vec3 a, vec3 b, vec3 na, vec3 nb) {
+    float aa = dot(a, a), ab = dot(a, b), bb = dot(b, b);
+    float det = aa * bb - ab * ab, mm = object.misc.x;
+    for (int i = 0; i < MAX_LIGHTS; ++i) light_cosine_gradient[i] = 0.0;
+    if (!(det > 1e-12 * aa * bb)) return;
+    for (int i = 0; i < LIGHT_COUNT; ++i) {
+        vec3 L = light_direction(i, P);
+        float cx = dot(na, L), cy = dot(nb, L);
+        light_cosine_gradient[i] = sqrt(max(cx * cx * bb - 2.0 * cx * cy * ab + cy * cy * aa, 0.0) / det) / mm;
+    }
+}
+// trace(S^T S) = kappa_1^2 + kappa_2^2 (1/mm^2) of the shape operator S = dN/dP at the pixel, from
+// the same derivatives: |dN/ds_1|^2 + |dN/ds_2|^2 over any orthonormal pair is trace(J G^-1 J^T),
+// J = [dN/dx dN/dy].
+float narrow_curvature2 = 0.0;
+float surface_curvature2(vec3 a, vec3 b, vec3 na, vec3 nb) {
+    float aa = dot(a, a), ab = dot(a, b), bb = dot(b, b);
+    float det = aa * bb - ab * ab, mm = object.misc.x;
+    if (!(det > 1e-12 * aa * bb)) return 0.0;
+    return max(dot(na, na) * bb - 2.0 * dot(na, nb) * ab + dot(nb, nb) * aa, 0.0) / (det * mm * mm);
+}
+#define PREPARE_SHADOWS(P, Ngeom) \
+    prepare_shadows(P, Ngeom, dFdx(P), dFdy(P)); \
+    if (NARROW_COUNT > 0) prepare_terminators(P, dFdx(P), dFdy(P), dFdx(Ngeom), dFdy(Ngeom)); \
+    if (NARROW_COUNT > 0) narrow_curvature2 = surface_curvature2(dFdx(P), dFdy(P), dFdx(Ngeom), dFdy(Ngeom))
 
 // Irradiance from light i at P (normal incidence, unshadowed), with the direction L towards the light.
 vec3 light_irradiance_unshadowed(int i, vec3 P, out vec3 L) {
@@ -477,14 +507,41 @@ vec3 transmitted_irradiance(vec3 P, vec3 N, vec3 Ngeom, float s) {
 vec3 narrow_exitance(vec3 P, vec3 N, vec3 Ngeom, float s) {
     vec3 ambient = frame.ambient.rgb * (1.0 - s * object.material.w);
     vec3 Ek[MAX_NARROW];
-    for (int k = 0; k < MAX_NARROW; ++k) Ek[k] = ambient;
+    float curvature[MAX_NARROW];  // exp(-v_k trace(S^T S) / 2), the same for every light
+    for (int k = 0; k < MAX_NARROW; ++k) {
+        Ek[k] = ambient;
+        float v = object.narrow_term[k].a * object.narrow_term[k].a;
+        curvature[k] = exp(-0.5 * v * narrow_curvature2);
+    }
     for (int i = 0; i < LIGHT_COUNT; ++i) {
         vec3 L;
         vec3 E = light_irradiance_unshadowed(i, P, L);
-        float c = dot(N, L);
-        if (c <= 0.0) continue;
-        E *= c * (1.0 - s * fresnel_dielectric(object.material.z, c));
-        for (int k = 0; k < NARROW_COUNT; ++k) Ek[k] += E * narrow_light_visibility[i * MAX_NARROW + k];
+        float c = dot(N, L), g = light_cosine_gradient[i];
+        // The light's cosine is clamped at its terminator, where it falls at g per mm: a Gaussian
+        // of width sigma blurs the clamped ramp max(c, 0) into g sigma (u Phi(u) + phi(u)),
+        // u = c / (g sigma), and puts Phi(u) of the light where a self-shadowing surface's shadow
+        // edge lies (c = 0). So its edge-resolved visibility V_k is taken relative to that,
+        // min(1, V_k / Phi(u)): 1 where the shadow edge is the terminator (the ramp already ends
+        // there), V_k under a cast shadow (Phi(u) = 1). The Fresnel transmission is taken once,
+        // at the widest Gaussian's blurred cosine (exact wherever c >> g sigma).
+        float ramp[MAX_NARROW], share[MAX_NARROW];
+        for (int k = 0; k < NARROW_COUNT; ++k) {
+            if (k < NARROW_RAMP_FROM) {  // a ramp narrower than a pixel: the clamped cosine
+                ramp[k] = max(c, 0.0);
+                share[k] = narrow_light_visibility[i * MAX_NARROW + k];
+                continue;
+            }
+            float sg = max(object.narrow_term[k].a * g, 1e-6), u = c / sg;
+            float z = abs(u) * 0.70710678, t = 1.0 / (1.0 + 0.3275911 * z), e = exp(-z * z);
+            float erf_z = 1.0 - t * (0.254829592 + t * (-0.284496736 + t * (1.421413741 + t * (-1.453152027 + t * 1.061405429)))) * e;
+            float cdf = 0.5 + 0.5 * sign(u) * erf_z;  // std_normal_cdf(u), sharing exp(-u^2 / 2) with the pdf
+            ramp[k] = sg * (u * cdf + 0.3989422804 * e);
+            share[k] = min(1.0, narrow_light_visibility[i * MAX_NARROW + k] / max(cdf, 1e-3));
+        }
+        float widest = ramp[max(NARROW_COUNT - 1, 0)];
+        if (!(widest > 0.0)) continue;
+        vec3 Et = E * (1.0 - s * fresnel_dielectric(object.material.z, widest));
+        for (int k = 0; k < NARROW_COUNT; ++k) Ek[k] += Et * (ramp[k] * share[k] * curvature[k]);
     }
     vec3 M = vec3(0.0);
     for (int k = 0; k < NARROW_COUNT; ++k) M += object.narrow_term[k].rgb * Ek[k];

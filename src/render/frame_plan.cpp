@@ -42,6 +42,36 @@ constexpr double kScreenKernelHalfWidthSigmas = 3.0;
 constexpr double kTexelsPerPixel = 0.5;               // matches MAX_TAPS = 31 in shaders/blur.frag
 // The coarsest screen-space grid: 8 x 8 frame pixels a pixel.
 constexpr uint32_t kMaxScreenScale = 8;
+// The unblurred term (drawn at the pixel, each Gaussian through its own edge-resolved shadow,
+// shaders/common.glsl narrow_visibility) takes the surface within its edge search's reach, 3 sigma
+// of its widest Gaussian, for a plane bent by a curvature radius of at least
+// kMinCurvatureRadiusMm (4 mm, the same constant in shaders/common.glsl), and the irradiance on it
+// as smooth apart from shadow edges. So besides every Gaussian narrower than a texel (the chain
+// cannot blur those) it takes those whose reach is within that radius, sigma < 4/3 mm, however
+// fine the texel: at the pixel such a Gaussian costs an erf or two per light (its terminator ramp,
+// shaders/common.glsl narrow_exitance), as a level it costs two passes over an atlas at full
+// resolution (the lookup budget allows no coarser texel). Against brute at 640x360 (sss-bench,
+// README "Error against run time (sss-bench)", stop 23): the default bust with skin1's sigma
+// 1.03 mm at the pixel, 4.55 / 2.47 / 2.45 % RMS at 512^2 against 4.69 / 2.51 / 2.40 % blurred;
+// with sigma 2.37 mm (reach 7.1 mm) at the pixel too, 5.76 / 4.15 / 2.80 % at 256^2 against
+// 4.54 / 2.64 / 2.60 %: beyond the radius the planar, smooth model fails.
+constexpr double kMinCurvatureRadiusMm = 4.0;
+constexpr double kNarrowReachSigmas = 3.0;  // the edge search's reach R, in sigmas of its widest Gaussian
+// The pixel term resolves only shadow edges; it leaves the object's irradiance unblurred wherever
+// something else varies it on its scale: a pre-scatter albedo texture or a normal map (sharp edges
+// of the one, fine relief of the other: an albedo edge through a 1 mm Gaussian drawn at the pixel
+// errs by its whole weight, 23 % of the plateau in EdgeResponseMatchesErfSumAlongU), or a spot
+// light's cone. Only objects whose irradiance is smooth but for shadows get the reach beyond a texel.
+bool irradiance_smooth_but_for_shadows(const Scene& scene, const Object& obj) {
+    const Material& m = obj.material;
+    if ((m.albedo_texture && m.pre_scatter_mix > 0) || m.normal_texture) return false;
+    for (const auto& l : scene.lights)
+        if (l.type == LightType::Spot) return false;
+    return true;
+}
+double pixel_term_sigma_mm(double texel_mm, bool smooth_irradiance) {
+    return smooth_irradiance ? std::max(texel_mm, kMinCurvatureRadiusMm / kNarrowReachSigmas) : texel_mm;
+}
 
 
 std::string fmt(double v, int precision = 3) {
@@ -119,6 +149,31 @@ double level_texel_limit_mm(double sigma, double share, double budget) {
     return sigma * std::min(kMaxTexelPerSigma, std::sqrt(8.0 * budget / (0.242 * share)));
 }
 
+// The irradiance size a texture-space chain needs: its first level's. The irradiance texture feeds
+// only the chain (the Gaussians narrower than pixel_term_sigma_mm are drawn at the pixel), and the
+// first level of the narrowest blurred Gaussian runs at the size its bilinear lookup's error budget
+// allows along each axis (level_texel_limit_mm; the square atlas takes the larger); a finer
+// irradiance would only be downsampled by the first blur pass. At most `footprint_size`; 0 when no
+// Gaussian is blurred.
+struct FirstLevelSize {
+    uint32_t size = 0;
+    int gaussian = -1;
+    double texel_limit_mm = 0;
+};
+FirstLevelSize first_level_size(const sss::DiffusionProfile& profile, const ObjectStats& st, double pixel_term_sigma_mm,
+                                double budget, uint32_t footprint_size) {
+    const sss::Rgb total = profile.weight_sum();
+    for (int g = 0; g < int(profile.gaussians.size()); ++g) {
+        const auto& term = profile.gaussians[g];
+        const double sigma = std::sqrt(term.variance_mm2);
+        if (sigma < pixel_term_sigma_mm || term.weights[0] + term.weights[1] + term.weights[2] <= 0) continue;
+        const double h = level_texel_limit_mm(sigma, level_share(term.weights, total), budget);
+        const uint32_t size = std::max(ceil_pow2(st.mm_per_uv_u / h), ceil_pow2(st.mm_per_uv_v / h));
+        return {std::clamp(size, kMinIrradianceSize, std::max(footprint_size, kMinIrradianceSize)), g, h};
+    }
+    return {};
+}
+
 }  // namespace
 
 namespace {
@@ -159,8 +214,8 @@ std::optional<PlannedLevel> chain_level(FramePlan& plan, ObjectPlan& op, const s
     const std::string gname = gaussian_name(profile, g);
     if (sigma < cell_mm) {
         for (int c = 0; c < 3; ++c) op.unblurred_weight[c] += term.weights[c];
-        plan.left_out.push_back({name, gname + ": sigma " + fmt(sigma) + " mm is narrower than a " + cell + " (" + fmt(cell_mm) +
-                                           " mm); its weight joins the unblurred term"});
+        plan.left_out.push_back({name, gname + ": sigma " + fmt(sigma) + " mm is below " + fmt(cell_mm) + " mm (" + cell +
+                                           "); its weight joins the unblurred term"});
         return std::nullopt;
     }
     if (term.weights[0] + term.weights[1] + term.weights[2] <= 0) {
@@ -209,6 +264,13 @@ void plan_narrow_terms(const sss::DiffusionProfile& profile, const std::vector<b
     for (auto& t : op.narrow) t.drawn_sigma_mm = drawn_narrow_sigma_mm(t.sigma_mm, map_texel_mm);
     if (!op.narrow.empty() && map_texel_mm > 0)
         op.narrow_steps = std::clamp(int(std::ceil(std::log2(3.0 * op.narrow.back().drawn_sigma_mm / map_texel_mm))), 1, 8);
+    // Each one's terminator ramp (shaders/common.glsl narrow_exitance) spans about 3 sigma either
+    // side of the light's terminator: the narrower ones, whose span is below a pixel, are drawn
+    // with the clamped cosine itself (the ramp costs an erf per light and Gaussian).
+    op.narrow_ramp_from = 0;
+    while (op.narrow_ramp_from < int(op.narrow.size()) &&
+           kNarrowReachSigmas * op.narrow[op.narrow_ramp_from].drawn_sigma_mm < op.pixel_mm)
+        ++op.narrow_ramp_from;
     op.edge_error = expected_edge_error(profile, unblurred, map_texel_mm);
     if (!op.narrow.empty())
         op.notes.push_back("unblurred Gaussians (sigma " + fmt(op.narrow.front().sigma_mm) + " to " +
@@ -261,21 +323,25 @@ void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBo
     auto screen_level = [&](int level, uint32_t s) { return grid_image(screen_level_name(level), s); };
     // A level's reach, the depth difference beyond which a pixel shows another surface: 3 sigma.
     auto reach_mm = [](double variance_mm2) { return kScreenKernelHalfWidthSigmas * std::sqrt(variance_mm2); };
-    // The chain's cell: a Gaussian narrower than the texel texture space would have at its plan size
-    // for this footprint (footprint_irradiance_size; about 1 / kTexelsPerPixel pixels, within the
-    // power of two's rounding), and at least a pixel, joins the unblurred term, drawn at the pixel
-    // with its edge-resolved shadow. So both methods blur the same Gaussians, and a switch between
-    // them changes how those are blurred, not which. The grids start at the largest power of two
-    // of pixels within the cell.
+    // The chain's cell: the texel texture space would have at its plan size for this footprint
+    // (footprint_irradiance_size; about 1 / kTexelsPerPixel pixels, within the power of two's
+    // rounding), and at least a pixel. A Gaussian narrower than the cell, or within the pixel
+    // term's reach (pixel_term_sigma_mm), joins the unblurred term, drawn at the pixel with its
+    // edge-resolved shadow, as texture space does with those narrower than its texel or within that
+    // reach. So both methods blur the same Gaussians, and a switch between them changes how those
+    // are blurred, not which. The grids start at the largest power of two of pixels within the cell.
     const double cell_mm = std::max(op.pixel_mm, atlas_texel_mm(st, footprint_irradiance_size(footprint_irradiance_texels(st, r_px, radius_mm))));
+    op.pixel_term_sigma_mm = pixel_term_sigma_mm(cell_mm, irradiance_smooth_but_for_shadows(scene, scene.objects[oi]));
     uint32_t min_scale = 1;
     while (2.0 * min_scale * op.pixel_mm <= cell_mm * (1 + 1e-9)) min_scale *= 2;
     std::vector<bool> unblurred(profile.gaussians.size(), false);
     for (int g = 0; g < int(profile.gaussians.size()); ++g) {
-        unblurred[g] = std::sqrt(profile.gaussians[g].variance_mm2) < cell_mm;
-        std::optional<PlannedLevel> next = chain_level(plan, op, profile, g, prev_var, cell_mm,
-                                                       "cell (" + fmt(cell_mm / op.pixel_mm) + " pixels, texture space's texel at its plan size)",
-                                                       "screen-blur" + tag);
+        unblurred[g] = std::sqrt(profile.gaussians[g].variance_mm2) < op.pixel_term_sigma_mm;
+        std::optional<PlannedLevel> next =
+            chain_level(plan, op, profile, g, prev_var, op.pixel_term_sigma_mm,
+                        std::string(op.pixel_term_sigma_mm > cell_mm ? "the pixel term's reach, 3 sigma within a 4 mm curvature radius; " : "") +
+                            "the cell: " + fmt(cell_mm / op.pixel_mm) + " pixels, texture space's texel at its plan size",
+                        "screen-blur" + tag);
         if (!next) continue;
         PlannedLevel& lv = *next;
         const auto& term = profile.gaussians[g];
@@ -843,12 +909,27 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         if (options.irradiance_size) {
             op.irradiance_size = options.irradiance_size;
             op.size_why = "pinned by --irradiance-size";
+            op.pixel_term_sigma_mm = pixel_term_sigma_mm(atlas_texel_mm(st, op.irradiance_size), irradiance_smooth_but_for_shadows(scene, obj));
         } else {
+            // The footprint's texel says which Gaussians are drawn at the pixel; the irradiance is
+            // rendered at the size the first blurred one needs (first_level_size).
             const double n = footprint_irradiance_texels(st, r_px, radius_mm);
-            op.irradiance_size = footprint_irradiance_size(n);
+            const uint32_t footprint_size = footprint_irradiance_size(n);
+            op.pixel_term_sigma_mm = pixel_term_sigma_mm(atlas_texel_mm(st, footprint_size), irradiance_smooth_but_for_shadows(scene, obj));
             op.size_why = "screen footprint: radius " + fmt(r_px, 4) + " px needs about " + fmt(n, 4) +
                           " texels across (nearest power of two, clamped to " + std::to_string(kMinIrradianceSize) +
-                          ".." + std::to_string(kMaxIrradianceSize) + ")";
+                          ".." + std::to_string(kMaxIrradianceSize) + "): " + std::to_string(footprint_size) +
+                          "^2; Gaussians narrower than " + fmt(op.pixel_term_sigma_mm) + " mm are drawn at the pixel";
+            op.irradiance_size = footprint_size;
+            if (profile) {
+                const FirstLevelSize first = first_level_size(*profile, st, op.pixel_term_sigma_mm, options.level_error_budget, footprint_size);
+                if (first.size && first.size < footprint_size) {
+                    op.irradiance_size = first.size;
+                    op.size_why += "; the irradiance only feeds the blur chain, so it is rendered at its first level's size (" +
+                                   gaussian_name(*profile, first.gaussian) + ": texels <= " + fmt(first.texel_limit_mm) +
+                                   " mm for a " + fmt(100 * options.level_error_budget) + " % lookup-error budget)";
+                }
+            }
         }
         const uint32_t N = op.irradiance_size;
         op.texel_mm = atlas_texel_mm(st, N);
@@ -896,8 +977,12 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             const auto& term = profile->gaussians[g];
             const double sigma = std::sqrt(term.variance_mm2);
             const std::string gname = gaussian_name(*profile, g);
-            unblurred[g] = sigma < op.texel_mm;
-            std::optional<PlannedLevel> next = chain_level(plan, op, *profile, g, prev_var, op.texel_mm, "texel", "blur" + tag);
+            unblurred[g] = sigma < op.pixel_term_sigma_mm;
+            std::optional<PlannedLevel> next =
+                chain_level(plan, op, *profile, g, prev_var, op.pixel_term_sigma_mm,
+                            op.pixel_term_sigma_mm > op.texel_mm ? "the pixel term's reach, 3 sigma within a 4 mm curvature radius; the texel: " + fmt(op.texel_mm) + " mm"
+                                                                 : std::string("a texel"),
+                            "blur" + tag);
             if (!next) continue;
             PlannedLevel& lv = *next;
             // Level resolution from the error budget (level_texel_limit_mm).

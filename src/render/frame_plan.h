@@ -235,6 +235,9 @@ struct ObjectPlan {
     uint32_t stretch_size = 0;
     std::string size_why;
     double texel_mm = 0;            // representative texel size at irradiance_size
+    // Gaussians narrower than this (sigma, mm) are not blurred: their weight joins the unblurred
+    // term, drawn at the pixel (frame_plan.cpp, kPixelTermTexels; screen space: its cell).
+    double pixel_term_sigma_mm = 0;
     // The irradiance texels are premultiplied by J (s_u / s_u_typ)^e[0] (s_v / s_v_typ)^e[1]
     // (area weights, see make_frame_plan).
     std::array<float, 2> irradiance_area_exponent{0.0f, 0.0f};
@@ -254,6 +257,9 @@ struct ObjectPlan {
     // Bisection steps of their edge search: until its bracket (R/2, R = 3 sigma of the widest)
     // is below half a shadow-map texel, where the bilinear compare's ramp is linear.
     int narrow_steps = 1;
+    // The first of them drawn with the terminator ramp (3 sigma at least a pixel); those before it
+    // take the clamped cosine as it is.
+    int narrow_ramp_from = 0;
     int camera_level_count() const { return int(levels.size()); }
     double pixel_mm = 0;                 // surface width of a pixel at the object's distance
     // Expected largest error at a hard shadow edge, per channel, as a fraction of the plateau:

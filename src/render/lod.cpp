@@ -31,9 +31,10 @@ constexpr double kTextureMsPerFetch = 13.5e-6, kScreenMsPerFetch = 5.6e-6;
 
 }  // namespace
 
-// Measured by tools/lod-table (build/bin/lod-table --size 320x180, lavapipe, one run, after
-// screen space's grids and its cell at texture space's plan texel; the local-diffuse column is as
-// measured after level sizes per axis and cubic B-spline lookups, unchanged by this): the
+// Measured by tools/lod-table (build/bin/lod-table --size 320x180 and --size 256x256, lavapipe,
+// one run each, after the pixel term's terminator ramp and its reach to sigma 4/3 mm, rows of both
+// sizes merged: between rows the prediction is the larger neighbour, so a footprint measured at
+// one size is bounded by the other's nearest rows too): the
 // default scene's bust (skin1, sigma_w 2.88 mm) with the camera moved along its line of sight, so
 // the pixel footprint is the variable; each cheaper method's frame against texture space's at the
 // plan's size, relative RMS of the diffuse radiance (sss-bench's measure, worst channel, silhouette
@@ -45,18 +46,30 @@ constexpr double kTextureMsPerFetch = 13.5e-6, kScreenMsPerFetch = 5.6e-6;
 // screen space is local diffuse.
 const std::vector<LodSample>& lod_error_table() {
     static const std::vector<LodSample> table = {
-        {0.0262, 0.1200, 0.0283},  // factor 0.25: pixel 0.075 mm, 56575 pixels
-        {0.1063, 0.1233, 0.0587},  // factor 0.35: pixel 0.306 mm, 51350 pixels
-        {0.2410, 0.0989, 0.0525},  // factor 0.50: pixel 0.695 mm, 31883 pixels
-        {0.3822, 0.0672, 0.0314},  // factor 0.70: pixel 1.101 mm, 19687 pixels
-        {0.5769, 0.0650, 0.0307},  // factor 1.00: pixel 1.662 mm, 10028 pixels
-        {0.8272, 0.0642, 0.0269},  // factor 1.40: pixel 2.383 mm, 4999 pixels
-        {1.1961, 0.0646, 0.0264},  // factor 2.00: pixel 3.446 mm, 2378 pixels
-        {1.6838, 0.0625, 0.0251},  // factor 2.80: pixel 4.852 mm, 1165 pixels
-        {2.4122, 0.0797, 0.0791},  // factor 4.00: pixel 6.951 mm, 550 pixels
-        {3.3815, 0.0637, 0.0594},  // factor 5.60: pixel 9.743 mm, 267 pixels
-        {4.8339, 0.0751, 0.0703},  // factor 8.00: pixel 13.928 mm, 116 pixels
-        {9.6720, 0.0909, 0.0771},  // factor 16.00: pixel 27.869 mm, 21 pixels
+        {0.0184, 0.1051, 0.0333},  // 256x256, factor 0.25: pixel 0.053 mm, 64516 pixels
+        {0.0262, 0.1153, 0.0208},  // 320x180, factor 0.25: pixel 0.075 mm, 56575 pixels
+        {0.0748, 0.0929, 0.0158},  // 256x256, factor 0.35: pixel 0.215 mm, 64516 pixels
+        {0.1063, 0.1216, 0.0583},  // 320x180, factor 0.35: pixel 0.306 mm, 51350 pixels
+        {0.1695, 0.1010, 0.0537},  // 256x256, factor 0.50: pixel 0.488 mm, 61364 pixels
+        {0.2410, 0.1000, 0.0524},  // 320x180, factor 0.50: pixel 0.695 mm, 31883 pixels
+        {0.2687, 0.0889, 0.0456},  // 256x256, factor 0.70: pixel 0.774 mm, 40122 pixels
+        {0.3822, 0.0816, 0.0306},  // 320x180, factor 0.70: pixel 1.101 mm, 19687 pixels
+        {0.4057, 0.0777, 0.0300},  // 256x256, factor 1.00: pixel 1.169 mm, 20524 pixels
+        {0.5769, 0.0757, 0.0296},  // 320x180, factor 1.00: pixel 1.662 mm, 10028 pixels
+        {0.5816, 0.0757, 0.0296},  // 256x256, factor 1.40: pixel 1.676 mm, 10240 pixels
+        {0.8272, 0.0738, 0.0257},  // 320x180, factor 1.40: pixel 2.383 mm, 4999 pixels
+        {0.8410, 0.0761, 0.0245},  // 256x256, factor 2.00: pixel 2.423 mm, 4920 pixels
+        {1.1839, 0.1058, 0.0258},  // 256x256, factor 2.80: pixel 3.411 mm, 2443 pixels
+        {1.1961, 0.0718, 0.0257},  // 320x180, factor 2.00: pixel 3.446 mm, 2378 pixels
+        {1.6838, 0.0688, 0.0242},  // 320x180, factor 2.80: pixel 4.852 mm, 1165 pixels
+        {1.6961, 0.0696, 0.0242},  // 256x256, factor 4.00: pixel 4.887 mm, 1159 pixels
+        {2.3776, 0.0820, 0.0651},  // 256x256, factor 5.60: pixel 6.851 mm, 564 pixels
+        {2.4122, 0.0850, 0.0649},  // 320x180, factor 4.00: pixel 6.951 mm, 550 pixels
+        {3.3815, 0.0629, 0.0556},  // 320x180, factor 5.60: pixel 9.743 mm, 267 pixels
+        {3.3989, 0.0581, 0.0571},  // 256x256, factor 8.00: pixel 9.793 mm, 262 pixels
+        {4.8339, 0.0747, 0.0640},  // 320x180, factor 8.00: pixel 13.928 mm, 116 pixels
+        {6.8006, 0.0808, 0.0835},  // 256x256, factor 16.00: pixel 19.595 mm, 52 pixels
+        {9.6720, 0.0904, 0.0788},  // 320x180, factor 16.00: pixel 27.869 mm, 21 pixels
     };
     return table;
 }

@@ -802,6 +802,7 @@ struct Renderer::PassRecording {
         const ObjectPlan& op = plan.objects[oi];
         sc.set(15, texture_space || op.screen_space() ? int(std::min(op.narrow.size(), size_t(kMaxNarrow))) : 0);
         sc.set(16, plan.objects[oi].narrow_steps);
+        sc.set(18, plan.objects[oi].narrow_ramp_from);
         int bspline_levels = 0;  // bit k: level k is looked up as a cubic B-spline
         for (size_t k = 0; k < op.levels.size(); ++k)
             if (op.levels[k].bspline) bspline_levels |= 1 << k;

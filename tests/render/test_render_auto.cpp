@@ -87,23 +87,25 @@ TEST(LodTable, PredictionFollowsTheMeasuredRows) {
     EXPECT_EQ(render::predicted_lod_error(render::ObjectMethod::Local, x), std::max(t[1].local_error, t[2].local_error));
 }
 
-// The bust at a half, one and two times the default scene's distance (256^2 frames): with a 6.6 %
+// The bust at a half, one and two times the default scene's distance (256^2 frames): with a 7.7 %
 // budget the plan picks screen space close up (texture space would need a 1024^2 atlas and costs
-// more), texture space at the default distance (a 128^2 atlas; local diffuse differs by 6.5 %) and
-// local diffuse beyond. With the table measured after the blur's normal-curvature terms the
-// budgets that give three methods are 6.5-6.7 % (at 4.5-6.2 %: texture, texture, screen space; at
-// 6.8-7.5 %: screen space, local, local; before those terms, 5.6-5.9 %). At the default 2 % budget
-// neither cheaper method qualifies on the bust (screen space is 2.4-7.9 % from texture space at
-// every footprint measured, local diffuse 6-12 %, lod.cpp): all three distances get texture space.
+// more), texture space at the default distance (a 128^2 atlas; local diffuse differs by 7.8 %) and
+// local diffuse beyond. With the table measured after the pixel term's terminator ramp and its
+// reach to sigma 4/3 mm (lod.cpp: local diffuse is 6.9-7.8 % from texture space from 1 to 2.8 times
+// the distance, as the ramp carries light past the terminator that local diffuse leaves dark) the
+// budgets that give three methods are 7.61-7.77 %; before, with the blur's normal-curvature terms,
+// 6.5-6.7 %, and before those 5.6-5.9 %. At the default 2 % budget neither cheaper method
+// qualifies on the bust (screen space is 1.6-7.5 % from texture space at every footprint
+// measured, local diffuse 6.2-12 %, lod.cpp): all three distances get texture space.
 TEST(LodChoice, BustAtThreeDistancesGetsThreeMethods) {
     using M = render::ObjectMethod;
-    EXPECT_EQ(chosen(0.5, 0.066), M::ScreenSpace);
-    EXPECT_EQ(chosen(1.0, 0.066), M::TextureSpace);
-    EXPECT_EQ(chosen(2.0, 0.066), M::Local);
+    EXPECT_EQ(chosen(0.5, 0.077), M::ScreenSpace);
+    EXPECT_EQ(chosen(1.0, 0.077), M::TextureSpace);
+    EXPECT_EQ(chosen(2.0, 0.077), M::Local);
     for (double f : {0.5, 1.0, 2.0}) EXPECT_EQ(chosen(f, 0.02), M::TextureSpace);
     // --explain states the choice, the predicted error and the cost.
     const auto scene = bust_at(2.0);
-    const auto plan = render::make_frame_plan(scene, scene::compute_scene_stats(scene), auto_options(0.066), {});
+    const auto plan = render::make_frame_plan(scene, scene::compute_scene_stats(scene), auto_options(0.077), {});
     const std::string text = plan.explain();
     EXPECT_NE(text.find("auto chose local diffuse: predicted error"), std::string::npos) << text;
     EXPECT_NE(text.find("predicted cost"), std::string::npos);
@@ -117,8 +119,8 @@ TEST_F(GpuTest, LodSwitchDoesNotPopBeyondTheBudget) {
         render::Method near_method, far_method;
     };
     const Case cases[] = {
-        {0.5, 1.0, 0.066, render::Method::Screen, render::Method::TextureSpace},  // a switch by cost
-        {1.0, 2.0, 0.066, render::Method::TextureSpace, render::Method::Off},     // a switch by error
+        {0.5, 1.0, 0.077, render::Method::Screen, render::Method::TextureSpace},  // a switch by cost
+        {1.0, 2.0, 0.077, render::Method::TextureSpace, render::Method::Off},     // a switch by error
     };
     for (const auto& c : cases) {
         const double f = switch_factor(c.a, c.b, c.budget);

@@ -262,14 +262,17 @@ TEST_F(GpuTest, SphereConservesEnergyThroughTheGaussianChain) {
     o.irradiance_size = 512;
     o.specular = false;
     o.exitance_pass = true;
-    r.render(r.plan(o));
+    const auto plan = r.plan(o);
+    r.render(plan);
     const auto irr = r.read_resource("irradiance[sphere]");
     const auto exitance = r.read_resource("exitance[sphere]");
     const auto stretch = r.read_resource("stretch[sphere]");
     ASSERT_TRUE(all_finite(irr));
     ASSERT_TRUE(all_finite(exitance));
     ASSERT_TRUE(all_finite(r.read_hdr()));
-    for (int l = 0; l < 3; ++l) ASSERT_TRUE(all_finite(r.read_resource("level[sphere][" + std::to_string(l) + "]")));
+    ASSERT_GE(plan.objects[0].levels.size(), 2u);
+    for (size_t l = 0; l < plan.objects[0].levels.size(); ++l)
+        ASSERT_TRUE(all_finite(r.read_resource("level[sphere][" + std::to_string(l) + "]")));
     ASSERT_EQ(stretch.width % irr.width, 0);
     const int k = stretch.width / irr.width;
     // dA = |dP/du| |dP/dv| du dv: the latitude-longitude atlas is orthogonal.

@@ -65,7 +65,7 @@ TEST_F(GpuTest, SceneWithoutShadowsRunsNoShadowPass) {
 }
 
 TEST_F(GpuTest, SubTexelGaussianIsNotBlurredAndItsWeightJoinsTheUnblurredTerms) {
-    const auto scene = scene::default_scene();
+    auto scene = scene::default_scene();
     const auto& profile = *scene.objects[0].material.profile;
     render::Renderer r(context(), scene);
     auto o = small();
@@ -76,10 +76,25 @@ TEST_F(GpuTest, SubTexelGaussianIsNotBlurredAndItsWeightJoinsTheUnblurredTerms) 
     const double sigma0 = std::sqrt(profile.gaussians[0].variance_mm2);
     ASSERT_LT(sigma0, op.texel_mm) << "fixture: the narrowest Gaussian must be sub-texel at 1024^2";
     EXPECT_TRUE(left_out(plan, "blur[bust][g0]"));
+    // The bust's irradiance varies only by its lights (no texture, no spot light): the pixel term
+    // also takes the Gaussians whose edge search reach, 3 sigma, is within 4 mm (frame_plan.cpp).
+    EXPECT_DOUBLE_EQ(op.pixel_term_sigma_mm, std::max(op.texel_mm, 4.0 / 3.0));
+    {  // a pre-scatter albedo texture varies the irradiance on every scale: sub-texel Gaussians only
+        auto textured = scene;
+        scene::Image8 img;
+        img.width = img.height = 2;
+        img.srgb = true;
+        img.origin = "test:grey";
+        img.rgba.assign(16, 200);
+        textured.objects[0].material.albedo_texture = img;
+        textured.objects[0].material.pre_scatter_mix = 0.5f;
+        render::Renderer rt(context(), textured);
+        EXPECT_DOUBLE_EQ(rt.plan(o).objects[0].pixel_term_sigma_mm, op.texel_mm);
+    }
     sss::Rgb expected{0, 0, 0};
     int blurred = 0;
     for (const auto& g : profile.gaussians) {
-        if (std::sqrt(g.variance_mm2) < op.texel_mm) {
+        if (std::sqrt(g.variance_mm2) < op.pixel_term_sigma_mm) {
             for (int c = 0; c < 3; ++c) expected[c] += g.weights[c];
         } else {
             ++blurred;
@@ -94,7 +109,7 @@ TEST_F(GpuTest, SubTexelGaussianIsNotBlurredAndItsWeightJoinsTheUnblurredTerms) 
         EXPECT_NEAR(narrow_sum[c], expected[c], 1e-12);
     }
     for (size_t k = 0; k < op.narrow.size(); ++k) {
-        EXPECT_LT(op.narrow[k].sigma_mm, op.texel_mm);
+        EXPECT_LT(op.narrow[k].sigma_mm, op.pixel_term_sigma_mm);
         if (k) {
             EXPECT_GE(op.narrow[k].sigma_mm, op.narrow[k - 1].sigma_mm);
         }
