@@ -187,12 +187,17 @@ float shadow_visibility(int i, vec3 P, vec3 Ngeom, vec3 fx, vec3 fy) {
 // ---- Edge-resolved shadows for the unblurred Gaussians (issue 8) ---------------------------------
 // Standard normal CDF Phi(x) = (1 + erf(x / sqrt 2)) / 2, erf by Abramowitz & Stegun 7.1.26
 // (|error| <= 1.5e-7).
-float std_normal_cdf(float x) {
+// With it the standard normal density phi(x) = exp(-x^2 / 2) / sqrt(2 pi), from the same exp.
+float std_normal_cdf_pdf(float x, out float pdf) {
     float z = abs(x) * 0.70710678;
-    float t = 1.0 / (1.0 + 0.3275911 * z);
+    float t = 1.0 / (1.0 + 0.3275911 * z), e = exp(-z * z);
     float poly = t * (0.254829592 + t * (-0.284496736 + t * (1.421413741 + t * (-1.453152027 + t * 1.061405429))));
-    float erf_z = 1.0 - poly * exp(-z * z);
-    return 0.5 + 0.5 * sign(x) * erf_z;
+    pdf = 0.3989422804 * e;
+    return 0.5 + 0.5 * sign(x) * (1.0 - poly * e);
+}
+float std_normal_cdf(float x) {
+    float pdf;
+    return std_normal_cdf_pdf(x, pdf);
 }
 
 // One bilinear depth compare at light clip coordinates c (implicit LOD: the taps run in uniform
@@ -382,36 +387,33 @@ void prepare_shadows(vec3 P, vec3 Ngeom, vec3 fx, vec3 fy) {
     if (LIGHT_COUNT > 2) prepare_light(2, P, Ngeom, fx, fy);
     if (LIGHT_COUNT > 3) prepare_light(3, P, Ngeom, fx, fy);
 }
-// |grad (Ngeom . L_i)| along the surface (1/mm) at the pixel, per light: how fast the light's
-// cosine falls towards its terminator, for the unblurred Gaussians (narrow_exitance). From the
-// screen derivatives of P and of the interpolated normal: with a = dP/dx, b = dP/dy, the metric
-// G = [a.a a.b; a.b b.b] and the cosine's derivatives c_x, c_y, |grad c|^2 = c^T G^-1 c.
+// For the unblurred Gaussians (narrow_exitance), from the screen derivatives of P (a = dP/dx,
+// b = dP/dy) and of the interpolated normal (na, nb) through the surface metric
+// G = [a.a a.b; a.b b.b]:
+//   light_cosine_gradient[i] = |grad (Ngeom . L_i)| along the surface (1/mm), c^T G^-1 c with
+//     c = (na . L, nb . L): how fast each light's cosine falls towards its terminator;
+//   narrow_curvature2 = trace(S^T S) = kappa_1^2 + kappa_2^2 (1/mm^2) of the shape operator
+//     S = dN/dP: |dN/ds_1|^2 + |dN/ds_2|^2 over any orthonormal pair, trace(J G^-1 J^T), J = [na nb].
 float light_cosine_gradient[MAX_LIGHTS];
-void prepare_terminators(vec3 P, vec3 a, vec3 b, vec3 na, vec3 nb) {
+float narrow_curvature2 = 0.0;
+void prepare_narrow_geometry(vec3 P, vec3 a, vec3 b, vec3 na, vec3 nb) {
     float aa = dot(a, a), ab = dot(a, b), bb = dot(b, b);
     float det = aa * bb - ab * ab, mm = object.misc.x;
     for (int i = 0; i < MAX_LIGHTS; ++i) light_cosine_gradient[i] = 0.0;
-    if (!(det > 1e-12 * aa * bb)) return;
+    narrow_curvature2 = 0.0;
+    if (!(det > 1e-12 * aa * bb)) return;  // a degenerate footprint (silhouette): a plane, no terminator ramp
+    // G^-1 = [bb -ab; -ab aa] / det, and mm^2 turns 1/world^2 into 1/mm^2
+    float inv = 1.0 / (det * mm * mm);
+    narrow_curvature2 = max(dot(na, na) * bb - 2.0 * dot(na, nb) * ab + dot(nb, nb) * aa, 0.0) * inv;
     for (int i = 0; i < LIGHT_COUNT; ++i) {
         vec3 L = light_direction(i, P);
         float cx = dot(na, L), cy = dot(nb, L);
-        light_cosine_gradient[i] = sqrt(max(cx * cx * bb - 2.0 * cx * cy * ab + cy * cy * aa, 0.0) / det) / mm;
+        light_cosine_gradient[i] = sqrt(max(cx * cx * bb - 2.0 * cx * cy * ab + cy * cy * aa, 0.0) * inv);
     }
-}
-// trace(S^T S) = kappa_1^2 + kappa_2^2 (1/mm^2) of the shape operator S = dN/dP at the pixel, from
-// the same derivatives: |dN/ds_1|^2 + |dN/ds_2|^2 over any orthonormal pair is trace(J G^-1 J^T),
-// J = [dN/dx dN/dy].
-float narrow_curvature2 = 0.0;
-float surface_curvature2(vec3 a, vec3 b, vec3 na, vec3 nb) {
-    float aa = dot(a, a), ab = dot(a, b), bb = dot(b, b);
-    float det = aa * bb - ab * ab, mm = object.misc.x;
-    if (!(det > 1e-12 * aa * bb)) return 0.0;
-    return max(dot(na, na) * bb - 2.0 * dot(na, nb) * ab + dot(nb, nb) * aa, 0.0) / (det * mm * mm);
 }
 #define PREPARE_SHADOWS(P, Ngeom) \
     prepare_shadows(P, Ngeom, dFdx(P), dFdy(P)); \
-    if (NARROW_COUNT > 0) prepare_terminators(P, dFdx(P), dFdy(P), dFdx(Ngeom), dFdy(Ngeom)); \
-    if (NARROW_COUNT > 0) narrow_curvature2 = surface_curvature2(dFdx(P), dFdy(P), dFdx(Ngeom), dFdy(Ngeom))
+    if (NARROW_COUNT > 0) prepare_narrow_geometry(P, dFdx(P), dFdy(P), dFdx(Ngeom), dFdy(Ngeom))
 
 // Irradiance from light i at P (normal incidence, unshadowed), with the direction L towards the light.
 vec3 light_irradiance_unshadowed(int i, vec3 P, out vec3 L) {
@@ -531,11 +533,9 @@ vec3 narrow_exitance(vec3 P, vec3 N, vec3 Ngeom, float s) {
                 share[k] = narrow_light_visibility[i * MAX_NARROW + k];
                 continue;
             }
-            float sg = max(object.narrow_term[k].a * g, 1e-6), u = c / sg;
-            float z = abs(u) * 0.70710678, t = 1.0 / (1.0 + 0.3275911 * z), e = exp(-z * z);
-            float erf_z = 1.0 - t * (0.254829592 + t * (-0.284496736 + t * (1.421413741 + t * (-1.453152027 + t * 1.061405429)))) * e;
-            float cdf = 0.5 + 0.5 * sign(u) * erf_z;  // std_normal_cdf(u), sharing exp(-u^2 / 2) with the pdf
-            ramp[k] = sg * (u * cdf + 0.3989422804 * e);
+            float sg = max(object.narrow_term[k].a * g, 1e-6), u = c / sg, pdf;
+            float cdf = std_normal_cdf_pdf(u, pdf);
+            ramp[k] = sg * (u * cdf + pdf);
             share[k] = min(1.0, narrow_light_visibility[i * MAX_NARROW + k] / max(cdf, 1e-3));
         }
         float widest = ramp[max(NARROW_COUNT - 1, 0)];
