@@ -62,13 +62,16 @@ constexpr double kNarrowReachSigmas = 3.0;  // the edge search's reach R, in sig
 // of the one, fine relief of the other: an albedo edge through a 1 mm Gaussian drawn at the pixel
 // errs by its whole weight, 23 % of the plateau in EdgeResponseMatchesErfSumAlongU), or a spot
 // light's cone. Only objects whose irradiance is smooth but for shadows get the reach beyond a texel.
-bool irradiance_smooth_but_for_shadows(const Scene& scene, const Object& obj) {
+// What, besides its lights, varies the object's irradiance ("" when nothing does).
+std::string irradiance_variation(const Scene& scene, const Object& obj) {
     const Material& m = obj.material;
-    if ((m.albedo_texture && m.pre_scatter_mix > 0) || m.normal_texture) return false;
+    if (m.albedo_texture && m.pre_scatter_mix > 0) return "a pre-scatter albedo texture";
+    if (m.normal_texture) return "a normal map";
     for (const auto& l : scene.lights)
-        if (l.type == LightType::Spot) return false;
-    return true;
+        if (l.type == LightType::Spot) return "a spot light's cone";
+    return "";
 }
+bool irradiance_smooth_but_for_shadows(const Scene& scene, const Object& obj) { return irradiance_variation(scene, obj).empty(); }
 double pixel_term_sigma_mm(double texel_mm, bool smooth_irradiance) {
     return smooth_irradiance ? std::max(texel_mm, kMinCurvatureRadiusMm / kNarrowReachSigmas) : texel_mm;
 }
@@ -931,6 +934,10 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                 }
             }
         }
+        if (const std::string v = irradiance_variation(scene, obj); !v.empty() && op.pixel_term_sigma_mm < kMinCurvatureRadiusMm / kNarrowReachSigmas)
+            op.notes.push_back("pixel term: only the Gaussians narrower than a texel are drawn at the pixel, not all those below " +
+                               fmt(kMinCurvatureRadiusMm / kNarrowReachSigmas) + " mm: " + v +
+                               " varies the irradiance on their scale, which the pixel term would leave unblurred");
         const uint32_t N = op.irradiance_size;
         op.texel_mm = atlas_texel_mm(st, N);
         op.stretch_size = obj.is_static ? kStaticStretchSize : N;
