@@ -510,7 +510,7 @@ vec3 narrow_exitance(vec3 P, vec3 N, vec3 Ngeom, float s) {
     vec3 ambient = frame.ambient.rgb * (1.0 - s * object.material.w);
     vec3 Ek[MAX_NARROW];
     float curvature[MAX_NARROW];  // exp(-v_k trace(S^T S) / 2), the same for every light
-    for (int k = 0; k < MAX_NARROW; ++k) {
+    for (int k = 0; k < NARROW_COUNT; ++k) {
         Ek[k] = ambient;
         float v = object.narrow_term[k].a * object.narrow_term[k].a;
         curvature[k] = exp(-0.5 * v * narrow_curvature2);

@@ -57,6 +57,7 @@ constexpr uint32_t kMaxScreenScale = 8;
 // 4.54 / 2.64 / 2.60 %: beyond the radius the planar, smooth model fails.
 constexpr double kMinCurvatureRadiusMm = 4.0;
 constexpr double kNarrowReachSigmas = 3.0;  // the edge search's reach R, in sigmas of its widest Gaussian
+constexpr double kPixelTermReachSigmaMm = kMinCurvatureRadiusMm / kNarrowReachSigmas;  // 4/3 mm
 // The pixel term resolves only shadow edges; it leaves the object's irradiance unblurred wherever
 // something else varies it on its scale: a pre-scatter albedo texture or a normal map (sharp edges
 // of the one, fine relief of the other: an albedo edge through a 1 mm Gaussian drawn at the pixel
@@ -71,17 +72,26 @@ std::string irradiance_variation(const Scene& scene, const Object& obj) {
         if (l.type == LightType::Spot) return "a spot light's cone";
     return "";
 }
-bool irradiance_smooth_but_for_shadows(const Scene& scene, const Object& obj) { return irradiance_variation(scene, obj).empty(); }
-double pixel_term_sigma_mm(double texel_mm, bool smooth_irradiance) {
-    return smooth_irradiance ? std::max(texel_mm, kMinCurvatureRadiusMm / kNarrowReachSigmas) : texel_mm;
-}
-
 
 std::string fmt(double v, int precision = 3) {
     std::ostringstream s;
     s.precision(precision);
     s << v;
     return s.str();
+}
+
+// The pixel term of an object planned at `texel_mm` (texture space's texel; screen space's cell):
+// every Gaussian narrower than the texel, and, where only the lights vary the irradiance
+// (`variation` empty, irradiance_variation), every one below kPixelTermReachSigmaMm. Sets
+// op.pixel_term_sigma_mm, notes why a textured object keeps the texel rule, and returns how
+// chain_level names the bound in `--explain` (`texel`: "a texel", "the cell: ...").
+std::string plan_pixel_term(ObjectPlan& op, double texel_mm, const std::string& variation, const std::string& texel) {
+    op.pixel_term_sigma_mm = variation.empty() ? std::max(texel_mm, kPixelTermReachSigmaMm) : texel_mm;
+    if (!variation.empty() && texel_mm < kPixelTermReachSigmaMm)
+        op.notes.push_back("pixel term: only the Gaussians narrower than a texel are drawn at the pixel, not all those below " +
+                           fmt(kPixelTermReachSigmaMm) + " mm: " + variation +
+                           " varies the irradiance on their scale, which the pixel term would leave unblurred");
+    return op.pixel_term_sigma_mm > texel_mm ? "the pixel term's reach, 3 sigma within a 4 mm curvature radius; " + texel : texel;
 }
 
 std::string rgb_str(const sss::Rgb& c) { return "(" + fmt(c[0]) + ", " + fmt(c[1]) + ", " + fmt(c[2]) + ")"; }
@@ -334,17 +344,15 @@ void plan_screen_object(const Scene& scene, const ObjectStats& st, const SceneBo
     // reach. So both methods blur the same Gaussians, and a switch between them changes how those
     // are blurred, not which. The grids start at the largest power of two of pixels within the cell.
     const double cell_mm = std::max(op.pixel_mm, atlas_texel_mm(st, footprint_irradiance_size(footprint_irradiance_texels(st, r_px, radius_mm))));
-    op.pixel_term_sigma_mm = pixel_term_sigma_mm(cell_mm, irradiance_smooth_but_for_shadows(scene, scene.objects[oi]));
+    const std::string cell = plan_pixel_term(op, cell_mm, irradiance_variation(scene, obj),
+                                             "the cell: " + fmt(cell_mm / op.pixel_mm) + " pixels, texture space's texel at its plan size");
     uint32_t min_scale = 1;
     while (2.0 * min_scale * op.pixel_mm <= cell_mm * (1 + 1e-9)) min_scale *= 2;
     std::vector<bool> unblurred(profile.gaussians.size(), false);
     for (int g = 0; g < int(profile.gaussians.size()); ++g) {
         unblurred[g] = std::sqrt(profile.gaussians[g].variance_mm2) < op.pixel_term_sigma_mm;
         std::optional<PlannedLevel> next =
-            chain_level(plan, op, profile, g, prev_var, op.pixel_term_sigma_mm,
-                        std::string(op.pixel_term_sigma_mm > cell_mm ? "the pixel term's reach, 3 sigma within a 4 mm curvature radius; " : "") +
-                            "the cell: " + fmt(cell_mm / op.pixel_mm) + " pixels, texture space's texel at its plan size",
-                        "screen-blur" + tag);
+            chain_level(plan, op, profile, g, prev_var, op.pixel_term_sigma_mm, cell, "screen-blur" + tag);
         if (!next) continue;
         PlannedLevel& lv = *next;
         const auto& term = profile.gaussians[g];
@@ -909,35 +917,30 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         // per pixel along each axis: N^2 = area_mm2 * (kTexelsPerPixel r_px / R_mm)^2 / uv_coverage.
         const double r_px = screen_radius_px(scene.camera, options, st.center, st.radius);
         const double radius_mm = st.radius / obj.world_units_per_mm;
+        // The pinned or the footprint's size says which Gaussians are drawn at the pixel; unpinned,
+        // the irradiance is rendered at the size the first blurred one needs (first_level_size).
+        const double n = footprint_irradiance_texels(st, r_px, radius_mm);
+        const uint32_t footprint_size = footprint_irradiance_size(n);
+        const double plan_texel_mm = atlas_texel_mm(st, options.irradiance_size ? options.irradiance_size : footprint_size);
+        const std::string texel_bound =
+            plan_pixel_term(op, plan_texel_mm, irradiance_variation(scene, obj), "a texel, " + fmt(plan_texel_mm) + " mm");
         if (options.irradiance_size) {
             op.irradiance_size = options.irradiance_size;
             op.size_why = "pinned by --irradiance-size";
-            op.pixel_term_sigma_mm = pixel_term_sigma_mm(atlas_texel_mm(st, op.irradiance_size), irradiance_smooth_but_for_shadows(scene, obj));
         } else {
-            // The footprint's texel says which Gaussians are drawn at the pixel; the irradiance is
-            // rendered at the size the first blurred one needs (first_level_size).
-            const double n = footprint_irradiance_texels(st, r_px, radius_mm);
-            const uint32_t footprint_size = footprint_irradiance_size(n);
-            op.pixel_term_sigma_mm = pixel_term_sigma_mm(atlas_texel_mm(st, footprint_size), irradiance_smooth_but_for_shadows(scene, obj));
             op.size_why = "screen footprint: radius " + fmt(r_px, 4) + " px needs about " + fmt(n, 4) +
                           " texels across (nearest power of two, clamped to " + std::to_string(kMinIrradianceSize) +
                           ".." + std::to_string(kMaxIrradianceSize) + "): " + std::to_string(footprint_size) +
                           "^2; Gaussians narrower than " + fmt(op.pixel_term_sigma_mm) + " mm are drawn at the pixel";
             op.irradiance_size = footprint_size;
-            if (profile) {
-                const FirstLevelSize first = first_level_size(*profile, st, op.pixel_term_sigma_mm, options.level_error_budget, footprint_size);
-                if (first.size && first.size < footprint_size) {
-                    op.irradiance_size = first.size;
-                    op.size_why += "; the irradiance only feeds the blur chain, so it is rendered at its first level's size (" +
-                                   gaussian_name(*profile, first.gaussian) + ": texels <= " + fmt(first.texel_limit_mm) +
-                                   " mm for a " + fmt(100 * options.level_error_budget) + " % lookup-error budget)";
-                }
+            const FirstLevelSize first = first_level_size(*profile, st, op.pixel_term_sigma_mm, options.level_error_budget, footprint_size);
+            if (first.size && first.size < footprint_size) {
+                op.irradiance_size = first.size;
+                op.size_why += "; the irradiance only feeds the blur chain, so it is rendered at its first level's size (" +
+                               gaussian_name(*profile, first.gaussian) + ": texels <= " + fmt(first.texel_limit_mm) +
+                               " mm for a " + fmt(100 * options.level_error_budget) + " % lookup-error budget)";
             }
         }
-        if (const std::string v = irradiance_variation(scene, obj); !v.empty() && op.pixel_term_sigma_mm < kMinCurvatureRadiusMm / kNarrowReachSigmas)
-            op.notes.push_back("pixel term: only the Gaussians narrower than a texel are drawn at the pixel, not all those below " +
-                               fmt(kMinCurvatureRadiusMm / kNarrowReachSigmas) + " mm: " + v +
-                               " varies the irradiance on their scale, which the pixel term would leave unblurred");
         const uint32_t N = op.irradiance_size;
         op.texel_mm = atlas_texel_mm(st, N);
         op.stretch_size = obj.is_static ? kStaticStretchSize : N;
@@ -986,10 +989,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             const std::string gname = gaussian_name(*profile, g);
             unblurred[g] = sigma < op.pixel_term_sigma_mm;
             std::optional<PlannedLevel> next =
-                chain_level(plan, op, *profile, g, prev_var, op.pixel_term_sigma_mm,
-                            op.pixel_term_sigma_mm > op.texel_mm ? "the pixel term's reach, 3 sigma within a 4 mm curvature radius; the texel: " + fmt(op.texel_mm) + " mm"
-                                                                 : std::string("a texel"),
-                            "blur" + tag);
+                chain_level(plan, op, *profile, g, prev_var, op.pixel_term_sigma_mm, texel_bound, "blur" + tag);
             if (!next) continue;
             PlannedLevel& lv = *next;
             // Level resolution from the error budget (level_texel_limit_mm).

@@ -236,7 +236,8 @@ struct ObjectPlan {
     std::string size_why;
     double texel_mm = 0;            // representative texel size at irradiance_size
     // Gaussians narrower than this (sigma, mm) are not blurred: their weight joins the unblurred
-    // term, drawn at the pixel (frame_plan.cpp, kPixelTermTexels; screen space: its cell).
+    // term, drawn at the pixel (frame_plan.cpp, plan_pixel_term: the texel, or screen space's cell,
+    // or 4/3 mm where only the lights vary the irradiance).
     double pixel_term_sigma_mm = 0;
     // The irradiance texels are premultiplied by J (s_u / s_u_typ)^e[0] (s_v / s_v_typ)^e[1]
     // (area weights, see make_frame_plan).
