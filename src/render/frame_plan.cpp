@@ -140,7 +140,10 @@ double footprint_irradiance_texels(const ObjectStats& st, double r_px, double ra
 uint32_t footprint_irradiance_size(double texels) {
     return std::clamp(round_pow2(texels), kMinIrradianceSize, kMaxIrradianceSize);
 }
-double atlas_texel_mm(const ObjectStats& st, uint32_t size) { return std::sqrt(st.mm_per_uv_u * st.mm_per_uv_v) / size; }
+double atlas_texel_mm(const ObjectStats& st, uint32_t width, uint32_t height) {
+    return std::sqrt(st.mm_per_uv_u / width * st.mm_per_uv_v / height);
+}
+double atlas_texel_mm(const ObjectStats& st, uint32_t size) { return atlas_texel_mm(st, size, size); }
 
 namespace {
 
@@ -166,10 +169,11 @@ double level_texel_limit_mm(double sigma, double share, double budget) {
 // only the chain (the Gaussians narrower than pixel_term_sigma_mm are drawn at the pixel), and the
 // first level of the narrowest blurred Gaussian runs at the size its bilinear lookup's error budget
 // allows along each axis (level_texel_limit_mm; the square atlas takes the larger); a finer
-// irradiance would only be downsampled by the first blur pass. At most `footprint_size`; 0 when no
-// Gaussian is blurred.
+// irradiance would only be downsampled by the first blur pass. Each axis takes its own size (the
+// bust: 512 x 256, half the texels of a square 512^2), at most `footprint_size`; 0 when no Gaussian
+// is blurred.
 struct FirstLevelSize {
-    uint32_t size = 0;
+    uint32_t width = 0, height = 0;
     int gaussian = -1;
     double texel_limit_mm = 0;
 };
@@ -181,8 +185,9 @@ FirstLevelSize first_level_size(const sss::DiffusionProfile& profile, const Obje
         const double sigma = std::sqrt(term.variance_mm2);
         if (sigma < pixel_term_sigma_mm || term.weights[0] + term.weights[1] + term.weights[2] <= 0) continue;
         const double h = level_texel_limit_mm(sigma, level_share(term.weights, total), budget);
-        const uint32_t size = std::max(ceil_pow2(st.mm_per_uv_u / h), ceil_pow2(st.mm_per_uv_v / h));
-        return {std::clamp(size, kMinIrradianceSize, std::max(footprint_size, kMinIrradianceSize)), g, h};
+        const uint32_t hi = std::max(footprint_size, kMinIrradianceSize);
+        return {std::clamp(ceil_pow2(st.mm_per_uv_u / h), kMinIrradianceSize, hi),
+                std::clamp(ceil_pow2(st.mm_per_uv_v / h), kMinIrradianceSize, hi), g, h};
     }
     return {};
 }
@@ -934,19 +939,23 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                           "^2; Gaussians narrower than " + fmt(op.pixel_term_sigma_mm) + " mm are drawn at the pixel";
             op.irradiance_size = footprint_size;
             const FirstLevelSize first = first_level_size(*profile, st, op.pixel_term_sigma_mm, options.level_error_budget, footprint_size);
-            if (first.size && first.size < footprint_size) {
-                op.irradiance_size = first.size;
-                op.size_why += "; the irradiance only feeds the blur chain, so it is rendered at its first level's size (" +
+            if (first.width && uint64_t(first.width) * first.height < uint64_t(footprint_size) * footprint_size) {
+                op.irradiance_width = first.width;
+                op.irradiance_height = first.height;
+                op.size_why += "; the irradiance only feeds the blur chain, so it is rendered at its first level's size, " +
+                               std::to_string(first.width) + "x" + std::to_string(first.height) + " (" +
                                gaussian_name(*profile, first.gaussian) + ": texels <= " + fmt(first.texel_limit_mm) +
-                               " mm for a " + fmt(100 * options.level_error_budget) + " % lookup-error budget)";
+                               " mm along u and along v for a " + fmt(100 * options.level_error_budget) + " % lookup-error budget)";
             }
         }
-        const uint32_t N = op.irradiance_size;
-        op.texel_mm = atlas_texel_mm(st, N);
-        op.stretch_size = obj.is_static ? kStaticStretchSize : N;
+        if (!op.irradiance_width) op.irradiance_width = op.irradiance_height = op.irradiance_size;
+        op.irradiance_size = std::max(op.irradiance_width, op.irradiance_height);
+        const uint32_t Nu = op.irradiance_width, Nv = op.irradiance_height;
+        op.texel_mm = atlas_texel_mm(st, Nu, Nv);
+        op.stretch_size = obj.is_static ? kStaticStretchSize : op.irradiance_size;
         // The images of the object's chain (levels: level_image below).
-        const ResourceDesc irradiance = color_image(irradiance_name(obj), N, N);
-        const ResourceDesc transmitted = color_image(transmitted_name(obj), N, N);
+        const ResourceDesc irradiance = color_image(irradiance_name(obj), Nu, Nv);
+        const ResourceDesc transmitted = color_image(transmitted_name(obj), Nu, Nv);
         const ResourceDesc stretch = color_image(stretch_name(obj), op.stretch_size, op.stretch_size, obj.is_static);
         const ResourceDesc stretch_raw = color_image(stretch_name(obj) + "-raw", op.stretch_size, op.stretch_size);
 
@@ -976,7 +985,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         // Gaussian chain: level k = blur(level k-1, v_k - v_{k-1}), since G(a) * G(b) = G(a + b).
         const size_t first_blur_pass = plan.passes.size();
         double prev_var = 0;
-        uint32_t prev_w = N, prev_h = N;  // the previous level's size along u and v
+        uint32_t prev_w = Nu, prev_h = Nv;  // the previous level's size along u and v
         bool prev_bspline = false;
         // Blur order and the irradiance pass' row weight follow from the object's stretch alone,
         // the same for every level (see the area weights below).
@@ -1038,7 +1047,7 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                 lv.bspline ? "reduced to " + dims_str(dims) + " (" + texels + "), looked up as a cubic B-spline (4 fetches; bilinear: " +
                                  dims_str(bilinear_dims) + " for the " + fmt(100 * options.level_error_budget) +
                                  " % lookup-error budget), its variance h^2/3 left out of the blur"
-                : dims[0] == N && dims[1] == N ? std::string("full resolution")
+                : dims[0] == Nu && dims[1] == Nv ? std::string("full resolution")
                                                : "reduced to " + dims_str(dims) + " (" + texels + " <= " + fmt(h_bilinear) + " mm for a " +
                                                      fmt(100 * options.level_error_budget) + " % lookup-error budget)";
             // The pass along axis a leaves out the change of the camera pass' lookup variance from the
@@ -1242,7 +1251,8 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                 if (!op.transmission_lights.empty()) {
                     PlannedPass t{PassKind::Transmission, name};
                     t.object = oi;
-                    t.width = t.height = N;
+                    t.width = Nu;  // the irradiance pass reads it texel for texel
+                    t.height = Nv;
                     t.reads = shadow_reads;
                     t.writes = {color_target(transmitted)};
                     t.why = (options.transmission == Transmission::On ? "forced on by the options; " : std::string()) +
@@ -1267,7 +1277,8 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             const bool baked = obj.is_static && options.baked_surface;
             PlannedPass irr{baked ? PassKind::IrradianceAtlas : PassKind::Irradiance, "irradiance" + tag};
             irr.object = oi;
-            irr.width = irr.height = N;
+            irr.width = Nu;
+            irr.height = Nv;
             irr.reads = shadow_reads;
             if (op.transmission()) irr.reads.push_back(sampled(transmitted));
             irr.writes = {color_target(irradiance)};
@@ -1277,16 +1288,17 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                 // (texelFetch) and reads the mask by its depth test.
                 std::vector<ResourceDesc> surface;
                 for (int a = 0; a < kSurfaceAttachments; ++a)
-                    surface.push_back(image_of(surface_name(obj, a), ImageFormat::Rgba32f, N, N, true));
-                const ResourceDesc mask = image_of(surface_mask_name(obj), ImageFormat::Depth32f, N, N, true);
-                const bool ready = oi < int(state.surface_size.size()) && state.surface_size[oi] == N;
+                    surface.push_back(image_of(surface_name(obj, a), ImageFormat::Rgba32f, Nu, Nv, true));
+                const ResourceDesc mask = image_of(surface_mask_name(obj), ImageFormat::Depth32f, Nu, Nv, true);
+                const bool ready = oi < int(state.surface_size.size()) && state.surface_size[oi] == std::array{Nu, Nv};
                 if (ready) {
-                    plan.left_out.push_back({"surface" + tag, "static mesh: surface atlas at " + std::to_string(N) +
-                                                                  "^2 baked in an earlier frame"});
+                    plan.left_out.push_back({"surface" + tag, "static mesh: surface atlas at " + std::to_string(Nu) + "x" +
+                                                                  std::to_string(Nv) + " baked in an earlier frame"});
                 } else {
                     PlannedPass bake{PassKind::Surface, "surface" + tag};
                     bake.object = oi;
-                    bake.width = bake.height = N;
+                    bake.width = Nu;
+                    bake.height = Nv;
                     for (const auto& a : surface) bake.writes.push_back(color_target(a));
                     bake.writes.push_back(depth_target(mask));
                     bake.why = "static mesh: position, normal, tangent frame and texel footprint per texel (object space), "
@@ -1312,11 +1324,11 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         if (options.exitance_pass) {
             PlannedPass e{PassKind::Exitance, "exitance" + tag};
             e.object = oi;
-            e.width = e.height = N;
+            e.width = e.height = op.irradiance_size;  // square, as the energy checks integrate it
             e.reads = shadow_reads;
             if (op.transmission()) e.reads.push_back(sampled(transmitted));
             for (int l = 0; l < int(op.levels.size()); ++l) e.reads.push_back(level_image(obj, l, op.levels[l].width, op.levels[l].height));
-            e.writes = {color_target(color_image(exitance_name(obj), N, N))};
+            e.writes = {color_target(color_image(exitance_name(obj), e.width, e.height))};
             e.why = "requested: diffuse exitance in texture space (energy checks, --dump-passes)";
             plan.passes.push_back(e);
         }
@@ -1331,9 +1343,8 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
     for (const auto& op : plan.objects) {
         if (!op.texture_space) continue;
         const Object& obj = scene.objects[op.object];
-        const uint32_t N = op.irradiance_size;
         for (int l = 0; l < int(op.levels.size()); ++l) fin.reads.push_back(level_image(obj, l, op.levels[l].width, op.levels[l].height));
-        if (op.transmission()) fin.reads.push_back(color_image(transmitted_name(obj), N, N));
+        if (op.transmission()) fin.reads.push_back(color_image(transmitted_name(obj), op.irradiance_width, op.irradiance_height));
     }
     const ResourceDesc hdr = color_image(hdr_name(), options.width, options.height);
     fin.writes = {color_target(hdr),
@@ -1368,7 +1379,8 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
             const Object& obj = scene.objects[op.object];
             PlannedPass f{PassKind::FloorCopy, "floor-copy[" + obj.name + "]"};
             f.object = op.object;
-            f.width = f.height = op.irradiance_size;
+            f.width = op.irradiance_width;
+            f.height = op.irradiance_height;
             f.reads = {color_image(irradiance_name(obj), f.width, f.height)};
             f.writes = {color_target(color_image("floor-copy-target[" + obj.name + "]", f.width, f.height))};
             f.why = "benchmark floor: one texelFetch per texel of the irradiance texture";
@@ -1395,7 +1407,11 @@ std::string FramePlan::explain() const {
     for (const auto& l : left_out) s << "  skip " << l.name << "  -- " << l.why << "\n";
     for (const auto& op : objects) {
         s << "  object " << op.object << ": "
-          << (op.texture_space ? "texture-space, irradiance " + std::to_string(op.irradiance_size) + "^2, texel " +
+          << (op.texture_space ? "texture-space, irradiance " +
+                                     (op.irradiance_width == op.irradiance_height ? std::to_string(op.irradiance_size) + "^2"
+                                                                                  : std::to_string(op.irradiance_width) + "x" +
+                                                                                        std::to_string(op.irradiance_height)) +
+                                     ", texel " +
                                      fmt(op.texel_mm) + " mm, " + std::to_string(op.levels.size()) + " blurred levels"
                                : op.screen_space() ? "screen-space, " + std::to_string(op.levels.size()) + " blurred levels"
                                                    : std::string("local diffuse"))
@@ -1440,7 +1456,8 @@ nlohmann::json FramePlan::to_json() const {
     j["objects"] = nlohmann::json::array();
     for (const auto& op : objects)
         j["objects"].push_back({{"object", op.object}, {"texture_space", op.texture_space},
-                                {"irradiance_size", op.irradiance_size}, {"texel_mm", op.texel_mm},
+                                {"irradiance_size", op.irradiance_size}, {"irradiance_width", op.irradiance_width},
+                                {"irradiance_height", op.irradiance_height}, {"texel_mm", op.texel_mm},
                                 {"pixel_mm", op.pixel_mm}, {"unblurred_weight", op.unblurred_weight},
                                 {"narrow_sigma_mm", [&] {
                                      std::vector<double> v;

@@ -231,10 +231,13 @@ struct ObjectPlan {
     double predicted_error = -1;    // < 0: not predicted (method not auto)
     double predicted_cost = 0;      // GPU ms per frame (src/render/lod.h)
     std::string lod_why;
+    // Irradiance texels along u and v (a pinned size is square; unpinned, each axis takes what the
+    // first blurred level needs along it) and the larger of the two.
+    uint32_t irradiance_width = 0, irradiance_height = 0;
     uint32_t irradiance_size = 0;
     uint32_t stretch_size = 0;
     std::string size_why;
-    double texel_mm = 0;            // representative texel size at irradiance_size
+    double texel_mm = 0;            // representative texel size (geometric mean of u and v)
     // Gaussians narrower than this (sigma, mm) are not blurred: their weight joins the unblurred
     // term, drawn at the pixel (frame_plan.cpp, plan_pixel_term: the texel, or screen space's cell,
     // or 4/3 mm where only the lights vary the irradiance).
@@ -294,7 +297,7 @@ struct ThinPartsMemo;
 
 struct PlanState {
     std::vector<bool> stretch_ready;   // per object: a stretch map from an earlier frame is valid
-    std::vector<uint32_t> surface_size; // per object: side of the surface atlas baked in an earlier frame (0: none)
+    std::vector<std::array<uint32_t, 2>> surface_size;  // per object: width, height of the surface atlas baked in an earlier frame (0: none)
     std::vector<bool> shadow_ready;    // per light: its shadow map from an earlier frame is still valid
                                        // (the light and every shadow caster unchanged since)
     ThinPartsMemo* thin_parts = nullptr;  // optional: answers of the transmission rule kept between frames

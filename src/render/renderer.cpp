@@ -219,7 +219,7 @@ struct Renderer::Pipelines {
 
 Renderer::Renderer(gpu::Context& ctx, const Scene& scene)
     : ctx_(ctx), scene_(scene), stats_(compute_scene_stats(scene)), stretch_ready_(scene.objects.size(), false),
-      surface_size_(scene.objects.size(), 0), shadow_drawn_(scene.lights.size()), timer_(ctx, 256) {
+      surface_size_(scene.objects.size(), std::array<uint32_t, 2>{0, 0}), shadow_drawn_(scene.lights.size()), timer_(ctx, 256) {
     if (scene_.lights.size() > size_t(kMaxLights))
         throw SceneError(scene_.origin + ": lights: at most " + std::to_string(kMaxLights) + " lights are supported");
     const SceneBounds bounds = scene_bounds(stats_);
@@ -981,7 +981,7 @@ void Renderer::PassRecording::surface() {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
     draw_object(pass.object, false, true);  // buried triangles receive no light: not baked
     vkCmdEndRendering(cmd);
-    r.surface_pending_.push_back({pass.object, pass.width});
+    r.surface_pending_.push_back({pass.object, {pass.width, pass.height}});
 }
 
 // Irradiance over the baked surface's texels; reads the bake (sampled) and its mask (depth test).

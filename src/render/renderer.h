@@ -88,8 +88,8 @@ private:
     std::vector<ObjectStats> stats_;
     std::vector<bool> stretch_ready_;
     std::vector<int> stretch_ready_pending_;  // stretch maps recorded this frame
-    std::vector<uint32_t> surface_size_;       // per object: side of its baked surface atlas (0: none)
-    std::vector<std::pair<int, uint32_t>> surface_pending_;  // surface atlases recorded this frame
+    std::vector<std::array<uint32_t, 2>> surface_size_;  // per object: width, height of its baked surface atlas (0: none)
+    std::vector<std::pair<int, std::array<uint32_t, 2>>> surface_pending_;  // surface atlases recorded this frame
     // What each light's shadow map was last drawn from (plan(): kept while unchanged).
     struct ShadowDrawn {
         bool valid = false;

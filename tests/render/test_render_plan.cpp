@@ -210,7 +210,8 @@ TEST_F(GpuTest, DuplicateObjectNamesAreRefusedByTheRenderer) {
 // The irradiance feeds only the blur chain (the Gaussians below pixel_term_sigma_mm are drawn at
 // the pixel), so it is rendered at the size the chain's first level needs, not at the footprint's:
 // the default bust at 2560x1440 asks 1024^2 by its footprint; its first blurred Gaussian (skin1's
-// sigma 2.37 mm) needs texels of at most 1.59 mm, 512 along u (640 mm per unit u). Against brute
+// sigma 2.37 mm) needs texels of at most 1.59 mm: 512 along u (640 mm per unit u), 256 along v
+// (338 mm per unit v), each axis at its own size. Against brute
 // the two frames are equally far (README, "How a frame is made", step 6: the bust at 0.35 x the
 // distance, 640x360, 7.43 / 3.36 / 3.25 % with 512^2 against 7.44 / 3.36 / 3.25 % pinned at 1024^2).
 TEST(FramePlanSizes, IrradianceIsRenderedAtTheFirstLevelsSize) {
@@ -223,13 +224,21 @@ TEST(FramePlanSizes, IrradianceIsRenderedAtTheFirstLevelsSize) {
     const auto& op = plan.objects.at(0);
     ASSERT_TRUE(op.texture_space);
     EXPECT_NE(op.size_why.find("1024^2"), std::string::npos) << op.size_why;  // what the footprint asked
-    EXPECT_EQ(op.irradiance_size, 512u) << op.size_why;
+    EXPECT_EQ(op.irradiance_width, 512u) << op.size_why;
+    EXPECT_EQ(op.irradiance_height, 256u) << op.size_why;
+    EXPECT_EQ(op.irradiance_size, 512u) << op.size_why;  // the larger side
     ASSERT_FALSE(op.levels.empty());
-    // The first level runs at the irradiance's own resolution along u, the axis that needs it.
-    EXPECT_EQ(op.levels.front().width, op.irradiance_size);
+    // The first level runs at the irradiance's own resolution along both axes: no texel of the
+    // irradiance is rendered only to be averaged away by the first blur pass.
+    EXPECT_EQ(op.levels.front().width, op.irradiance_width);
+    EXPECT_EQ(op.levels.front().height, op.irradiance_height);
     // The pixel term takes skin1's sigma 1.03 mm: max(texel, 4/3 mm) = 4/3 mm at either texel.
     EXPECT_DOUBLE_EQ(op.pixel_term_sigma_mm, 4.0 / 3.0);
-    // Pinned, the size is what was asked for.
+    // Pinned, the size is what was asked for, square.
     o.irradiance_size = 1024;
-    EXPECT_EQ(render::make_frame_plan(scene, stats, o, {}).objects.at(0).irradiance_size, 1024u);
+    const auto pinned_plan = render::make_frame_plan(scene, stats, o, {});
+    const auto& pinned = pinned_plan.objects.at(0);
+    EXPECT_EQ(pinned.irradiance_size, 1024u);
+    EXPECT_EQ(pinned.irradiance_width, 1024u);
+    EXPECT_EQ(pinned.irradiance_height, 1024u);
 }
