@@ -168,10 +168,10 @@ double level_texel_limit_mm(double sigma, double share, double budget) {
 // The irradiance size a texture-space chain needs: its first level's. The irradiance texture feeds
 // only the chain (the Gaussians narrower than pixel_term_sigma_mm are drawn at the pixel), and the
 // first level of the narrowest blurred Gaussian runs at the size its bilinear lookup's error budget
-// allows along each axis (level_texel_limit_mm; the square atlas takes the larger); a finer
-// irradiance would only be downsampled by the first blur pass. Each axis takes its own size (the
-// bust: 512 x 256, half the texels of a square 512^2), at most `footprint_size`; 0 when no Gaussian
-// is blurred.
+// allows along each axis (level_texel_limit_mm); a finer irradiance would only be downsampled by
+// the first blur pass. Each axis takes its own size (the default bust at 1280x720: 512 x 256,
+// half the texels of a square 512^2), within kMinIrradianceSize..footprint_size; 0 when no
+// Gaussian is blurred.
 struct FirstLevelSize {
     uint32_t width = 0, height = 0;
     int gaussian = -1;
