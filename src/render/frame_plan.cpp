@@ -94,6 +94,11 @@ std::string plan_pixel_term(ObjectPlan& op, double texel_mm, const std::string& 
     return op.pixel_term_sigma_mm > texel_mm ? "the pixel term's reach, 3 sigma within a 4 mm curvature radius; " + texel : texel;
 }
 
+// An atlas' size as --explain writes it: "512^2" when square, "512x256" otherwise.
+std::string atlas_size_str(uint32_t width, uint32_t height) {
+    return width == height ? std::to_string(width) + "^2" : std::to_string(width) + "x" + std::to_string(height);
+}
+
 std::string rgb_str(const sss::Rgb& c) { return "(" + fmt(c[0]) + ", " + fmt(c[1]) + ", " + fmt(c[2]) + ")"; }
 
 // Declarations of the images passes use (ResourceDesc): an image, then one use of it. Formats by
@@ -929,28 +934,28 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
         const double plan_texel_mm = atlas_texel_mm(st, options.irradiance_size ? options.irradiance_size : footprint_size);
         const std::string texel_bound =
             plan_pixel_term(op, plan_texel_mm, irradiance_variation(scene, obj), "a texel, " + fmt(plan_texel_mm) + " mm");
+        uint32_t Nu = options.irradiance_size, Nv = options.irradiance_size;  // texels along u and v
         if (options.irradiance_size) {
-            op.irradiance_size = options.irradiance_size;
             op.size_why = "pinned by --irradiance-size";
         } else {
             op.size_why = "screen footprint: radius " + fmt(r_px, 4) + " px needs about " + fmt(n, 4) +
                           " texels across (nearest power of two, clamped to " + std::to_string(kMinIrradianceSize) +
                           ".." + std::to_string(kMaxIrradianceSize) + "): " + std::to_string(footprint_size) +
                           "^2; Gaussians narrower than " + fmt(op.pixel_term_sigma_mm) + " mm are drawn at the pixel";
-            op.irradiance_size = footprint_size;
+            Nu = Nv = footprint_size;
             const FirstLevelSize first = first_level_size(*profile, st, op.pixel_term_sigma_mm, options.level_error_budget, footprint_size);
             if (first.width && uint64_t(first.width) * first.height < uint64_t(footprint_size) * footprint_size) {
-                op.irradiance_width = first.width;
-                op.irradiance_height = first.height;
+                Nu = first.width;
+                Nv = first.height;
                 op.size_why += "; the irradiance only feeds the blur chain, so it is rendered at its first level's size, " +
-                               std::to_string(first.width) + "x" + std::to_string(first.height) + " (" +
-                               gaussian_name(*profile, first.gaussian) + ": texels <= " + fmt(first.texel_limit_mm) +
-                               " mm along u and along v for a " + fmt(100 * options.level_error_budget) + " % lookup-error budget)";
+                               atlas_size_str(Nu, Nv) + " (" + gaussian_name(*profile, first.gaussian) + ": texels <= " +
+                               fmt(first.texel_limit_mm) + " mm along u and along v for a " +
+                               fmt(100 * options.level_error_budget) + " % lookup-error budget)";
             }
         }
-        if (!op.irradiance_width) op.irradiance_width = op.irradiance_height = op.irradiance_size;
-        op.irradiance_size = std::max(op.irradiance_width, op.irradiance_height);
-        const uint32_t Nu = op.irradiance_width, Nv = op.irradiance_height;
+        op.irradiance_width = Nu;
+        op.irradiance_height = Nv;
+        op.irradiance_size = std::max(Nu, Nv);
         op.texel_mm = atlas_texel_mm(st, Nu, Nv);
         op.stretch_size = obj.is_static ? kStaticStretchSize : op.irradiance_size;
         // The images of the object's chain (levels: level_image below).
@@ -1292,8 +1297,8 @@ FramePlan make_frame_plan(const Scene& scene, const std::vector<ObjectStats>& st
                 const ResourceDesc mask = image_of(surface_mask_name(obj), ImageFormat::Depth32f, Nu, Nv, true);
                 const bool ready = oi < int(state.surface_size.size()) && state.surface_size[oi] == std::array{Nu, Nv};
                 if (ready) {
-                    plan.left_out.push_back({"surface" + tag, "static mesh: surface atlas at " + std::to_string(Nu) + "x" +
-                                                                  std::to_string(Nv) + " baked in an earlier frame"});
+                    plan.left_out.push_back({"surface" + tag, "static mesh: surface atlas at " + atlas_size_str(Nu, Nv) +
+                                                                  " baked in an earlier frame"});
                 } else {
                     PlannedPass bake{PassKind::Surface, "surface" + tag};
                     bake.object = oi;
@@ -1407,10 +1412,7 @@ std::string FramePlan::explain() const {
     for (const auto& l : left_out) s << "  skip " << l.name << "  -- " << l.why << "\n";
     for (const auto& op : objects) {
         s << "  object " << op.object << ": "
-          << (op.texture_space ? "texture-space, irradiance " +
-                                     (op.irradiance_width == op.irradiance_height ? std::to_string(op.irradiance_size) + "^2"
-                                                                                  : std::to_string(op.irradiance_width) + "x" +
-                                                                                        std::to_string(op.irradiance_height)) +
+          << (op.texture_space ? "texture-space, irradiance " + atlas_size_str(op.irradiance_width, op.irradiance_height) +
                                      ", texel " +
                                      fmt(op.texel_mm) + " mm, " + std::to_string(op.levels.size()) + " blurred levels"
                                : op.screen_space() ? "screen-space, " + std::to_string(op.levels.size()) + " blurred levels"

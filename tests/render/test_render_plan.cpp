@@ -213,7 +213,8 @@ TEST_F(GpuTest, DuplicateObjectNamesAreRefusedByTheRenderer) {
 // sigma 2.37 mm) needs texels of at most 1.59 mm: 512 along u (640 mm per unit u), 256 along v
 // (338 mm per unit v), each axis at its own size. Against brute
 // the two frames are equally far (README, "How a frame is made", step 6: the bust at 0.35 x the
-// distance, 640x360, 7.43 / 3.36 / 3.25 % with 512^2 against 7.44 / 3.36 / 3.25 % pinned at 1024^2).
+// distance, 640x360, stop 23: 7.43 / 3.36 / 3.25 % with a square 512^2 against 7.44 / 3.36 / 3.25 % pinned at
+// 1024^2).
 TEST(FramePlanSizes, IrradianceIsRenderedAtTheFirstLevelsSize) {
     const auto scene = scene::default_scene();
     const auto stats = scene::compute_scene_stats(scene);
